@@ -7,7 +7,11 @@ and 0.1 s of run-in excluded, median of 3). The callback's share is measured by 
 same kernel in a compiled loop at the run's final state: once with method "none" (contact
 geometry, penetration, Hertz: "geometry") and once with the method ("creep" = difference),
 times the evaluations per simulated second (4 per step with RK4, 1 with Euler).
-"MuJoCo step" is the rest.
+"MuJoCo step" is the rest. The exact solver warm-starts every contact from its last solution
+(state in the run's userdata, ``coupling.pack(exact_warm=True)``, the default): a loop of calls
+at one state would converge at once, so its split is taken the other way round: "creep forces"
+= wall minus the FASTSIM row's MuJoCo step and geometry at the same set-up (marked †). One row
+repeats RK4 1 ms with ``exact_warm=False`` (every call from zero, as before), side by side.
 
 A second table (:func:`options_table`) times MuJoCo's numerical options on the same scene at RK4
 2 ms: each option set is applied to the built model, all sets are stepped side by side (1 s
@@ -36,7 +40,7 @@ SIM_S = 1.0
 def _loop(qpos, qvel, qfrc, ud, n):
     s = 0
     for _ in range(n):
-        s += coupling.kernel(qpos, qvel, qfrc, ud)
+        s += coupling.kernel(qpos, qvel, qfrc, ud, False)
     return s
 
 
@@ -53,12 +57,14 @@ def _kernel_us(d, method_id: int, n: int = 2000) -> float:
     return 1e6 * statistics.median(best)
 
 
-def measure(method: str, integrator: str, dt: float, grid=(20, 20)) -> dict:
+def measure(method: str, integrator: str, dt: float, grid=(20, 20), exact_warm: bool = True) -> dict:
     scn = scenario.load(SCN).replace(method=method, integrator=integrator, timestep=dt, grid=grid).validate()
     walls = []
     for rep in range(3):
         sim = runner.prepare(scn)
         m, d = sim.model, sim.data
+        if method == "exact":
+            d.userdata[coupling.H_XWARM] = 1.0 if exact_warm else 0.0
         with coupling.installed():
             mujoco.mj_step(m, d, nstep=int(0.1 / dt))
             n = int(SIM_S / dt)
@@ -71,7 +77,8 @@ def measure(method: str, integrator: str, dt: float, grid=(20, 20)) -> dict:
     geo = _kernel_us(d, 0) * 1e-6 * evals
     tot = _kernel_us(d, coupling.METHODS[method]) * 1e-6 * evals
     acc = runner.run(scn.replace(duration_s=1.5).validate(), None, record=False)[0]
-    return {"method": method, "integrator": integrator, "dt": dt, "wall_per_sim_s": wall,
+    label = method if method != "exact" or exact_warm else "exact (cold start)"
+    return {"method": label, "integrator": integrator, "dt": dt, "wall_per_sim_s": wall,
             "growth_rate_per_s": acc["growth_rate_per_s"] if acc["status"] == "ok" else None,
             "status": acc["status"],
             "mujoco": max(wall - tot, 0.0), "geometry": geo, "creep": max(tot - geo, 0.0),
@@ -161,8 +168,19 @@ def run() -> str:
                 continue
             try:
                 rows.append(measure(meth, integ, dt))
+                if meth == "exact" and integ == "RK4" and dt == 1e-3:
+                    rows.append(measure(meth, integ, dt, exact_warm=False))
             except Exception as e:  # pragma: no cover - report, don't hide
                 rows.append({"method": meth, "integrator": integ, "dt": dt, "error": str(e)})
+    # warm-started exact rows: split against the FASTSIM row of the same set-up (module doc)
+    fsr = {(r["integrator"], r["dt"]): r for r in rows
+           if r.get("method") == "fastsim" and "error" not in r}
+    for r in rows:
+        f = fsr.get((r.get("integrator"), r.get("dt")))
+        if r.get("method") == "exact" and "error" not in r and f is not None:
+            r["mujoco"] = f["mujoco"]
+            r["creep"] = max(r["wall_per_sim_s"] - f["mujoco"] - r["geometry"], 0.0)
+            r["dagger"] = True
     out = ["## Vehicle simulation (`sim`)\n",
            "Two-axle vehicle (40 DOF, 8 link loops), four tread contacts, cone 0.4 at 90 km/h, "
            "FASTSIM grid 20x20, one core. Seconds of wall time per simulated second; the split "
@@ -183,8 +201,16 @@ def run() -> str:
         acc = (f"{100 * (g / g0 - 1):+.1f} %" if g is not None and g0
                else "n/a" if r.get("status", "ok") == "ok" else f"n/a: the 1.5 s run {r['status']}")
         out.append(f"| {r['method']} | {r['integrator']} | {1e3 * r['dt']:g} | {r['wall_per_sim_s']:.3f} s | "
-                   f"{r['mujoco']:.3f} s | {r['geometry']:.3f} s | {r['creep']:.3f} s | "
+                   f"{r['mujoco']:.3f} s{' †' if r.get('dagger') else ''} | {r['geometry']:.3f} s | "
+                   f"{r['creep']:.3f} s{' †' if r.get('dagger') else ''} | "
                    f"{r['realtime_factor']:.1f} | {acc} |")
+    ex = {r["method"]: r for r in rows if r.get("integrator") == "RK4" and r.get("dt") == 1e-3
+          and str(r.get("method")).startswith("exact") and "error" not in r}
+    if "exact" in ex and "exact (cold start)" in ex:
+        out.append(f"\nExact solver in the loop, RK4 1 ms, 20x20: warm start "
+                   f"{ex['exact (cold start)']['wall_per_sim_s'] / ex['exact']['wall_per_sim_s']:.1f}x "
+                   "faster than solving every call from zero (same run, side by side). † split "
+                   "against the FASTSIM row's MuJoCo step (module doc).")
     fs = [r for r in rows if r.get("method") == "fastsim" and "error" not in r and r["finite"]]
     best = max(fs, key=lambda r: r["realtime_factor"]) if fs else None
     if best:

@@ -28,6 +28,10 @@ The callback is process-global: use :func:`installed` (a context manager) to ins
 uninstall it. It writes the per-contact diagnostics (a, b, fn, creepages, forces) of its last
 evaluation into ``userdata``'s output block; the dynamics never read them (RK4 calls the
 callback four times a step). :func:`evaluate` runs the same kernel from Python for logging.
+Its one state: with method "exact" each contact's solver workspace (last pressure, tractions,
+Anderson pairs) in ``userdata``, the start of the next solve of that contact (warm start,
+:func:`pack`'s ``exact_warm``). It changes no physics -- every solve returns the discrete
+solution to the solver's tolerance from any start -- and logging does not touch it.
 
 A creep-force method that returns a non-finite force (the exact solver returns NaN when it
 does not converge) never reaches the dynamics: that contact gets no tangential force, its
@@ -91,6 +95,8 @@ from wheelrail._table_kernels import (F_A, F_B, F_BRANCH, F_DR, F_GAMMA, F_GAP, 
 
 try:  # the exact solver's kernel comes later from another package member
     from wheelrail.exact._kernels import exact_totals as _exact_totals  # type: ignore
+    from wheelrail.exact._kernels import exact_totals_ws as _exact_totals_ws  # type: ignore
+    from wheelrail.exact._kernels import TOTALS_MEMORY as _XMEM  # type: ignore
     HAVE_EXACT = True
 except Exception:  # pragma: no cover - depends on the working tree
     HAVE_EXACT = False
@@ -98,6 +104,12 @@ except Exception:  # pragma: no cover - depends on the working tree
     @njit(cache=True)
     def _exact_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my):
         return 0.0, 0.0, 0.0
+
+    @njit(cache=True)
+    def _exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, DF, Mt,
+                         state, W):
+        return 0.0, 0.0, 0.0
+    _XMEM = 1
 
 METHODS = {"none": 0, "linear": 1, "fastsim": 2, "fastsim-elliptic": 3, "exact": 4}
 #: normal-contact models ([run] contact): Hertz on the table's curvatures, or a non-Hertzian
@@ -124,6 +136,8 @@ H_NH_NE = 43           # its number of entries
 H_NH_M = 44            # samples per entry
 H_NH_FALLBACK = 45     # sticky count of contact evaluations where the gap method failed
                        # (interpenetration beyond the sampled gap): Hertz + FASTSIM used there
+H_OFF_XWS = 46         # method "exact": offset of the per-contact solver workspaces (0: none)
+H_XWARM = 47           # 1: the exact solver warm-starts each contact from its last solution
 FAIL_FIELDS = ("wheelset", "side", "point", "a", "b", "fn", "xi", "eta", "phi")
 HEADER = 48
 WS_BASE = HEADER          # per wheelset: qadr, dadr, spin_dadr (-1: prescribed), omega_presc
@@ -136,12 +150,49 @@ OUT_FIELDS = ("a", "b", "fn", "xi", "eta", "phi", "fx", "fy", "mz", "gamma", "r"
 NOUT = len(OUT_FIELDS)
 O_A, O_B, O_FN, O_XI, O_ETA, O_PHI, O_FX, O_FY, O_MZ, O_GAMMA, O_R, O_YR, O_DELTA, O_PX, O_PY, O_PZ = range(NOUT)
 NSCR = 2 * 2 * NFIELD + NPOSE
+#: exact-solver workspaces: per wheelset and side the table's two points and the hidden point
+XWS_SLOTS = MAX_WS * 2 * 3
 
 
-def userdata_size(n_table: int, gap_table=None) -> int:
-    """userdata length for a contact table of ``n_table`` nodes (plus a gap table, if any)."""
+@njit(cache=True)
+def xws_len(mx, my):
+    """Doubles of one contact's exact-solver workspace: pn, px, py (mx my each), the Anderson
+    pairs DX, DF (memory x 2 mx my each), their Gram matrix, the predictor's W (3 x 2 mx my)
+    and the 6 int64 counters (wheelrail.exact._kernels.new_workspace)."""
+    n = mx * my
+    return 3 * n + 2 * _XMEM * 2 * n + _XMEM * _XMEM + 6 * n + 6
+
+
+@njit(cache=True)
+def _xws(ud, slot, mx, my):
+    """Views ``(pn, px, py, DX, DF, Mt, state, W)`` of contact slot ``slot``'s workspace."""
+    n = mx * my
+    o = int(ud[H_OFF_XWS]) + slot * xws_len(mx, my)
+    pn = ud[o:o + n].reshape((mx, my))
+    o += n
+    px = ud[o:o + n].reshape((mx, my))
+    o += n
+    py = ud[o:o + n].reshape((mx, my))
+    o += n
+    DX = ud[o:o + _XMEM * 2 * n].reshape((_XMEM, 2 * n))
+    o += _XMEM * 2 * n
+    DF = ud[o:o + _XMEM * 2 * n].reshape((_XMEM, 2 * n))
+    o += _XMEM * 2 * n
+    Mt = ud[o:o + _XMEM * _XMEM].reshape((_XMEM, _XMEM))
+    o += _XMEM * _XMEM
+    W = ud[o:o + 6 * n].reshape((3, 2 * n))
+    o += 6 * n
+    state = ud[o:o + 6].view(np.int64)
+    return pn, px, py, DX, DF, Mt, state, W
+
+
+def userdata_size(n_table: int, gap_table=None, *, method: str | None = None,
+                  grid=(20, 20)) -> int:
+    """userdata length for a contact table of ``n_table`` nodes (plus a gap table, if any; plus
+    the exact solver's per-contact workspaces for ``method="exact"`` on ``grid``)."""
+    xws = XWS_SLOTS * xws_len(int(grid[0]), int(grid[1])) if method == "exact" else 0
     return (DATA_BASE + 4 * NFIELD * n_table + NPOSE * n_table + 4 * 3 * n_table + MAX_WS * 4 * NOUT
-            + MAX_WS * 2 * NOUT + NSCR + (0 if gap_table is None else gap_table.size))
+            + MAX_WS * 2 * NOUT + NSCR + (0 if gap_table is None else gap_table.size) + xws)
 
 
 # ---- mjData pointer offsets ----------------------------------------------------------------
@@ -298,7 +349,7 @@ def _add6(fx, fy, fz, mx, my, mz, f6):
 
 
 @njit(cache=True, error_model="numpy")
-def _contact(o, ud, w, s, k, gam, yw, zw, r, yr, delta, aref, bref, dref, cx, cy, cz, cp, spsi,
+def _contact(o, ud, w, s, k, slot, warm, gam, yw, zw, r, yr, delta, aref, bref, dref, cx, cy, cz, cp, spsi,
              roll, psi, vcx, vcy, vcz, wx, wy, wz, tangential, method, fnref, chi, mu, G, nu, mx,
              my, flex, cm, nhg, nhs, e0, e1, ew, Es):
     """One contact: outputs into ``o``; returns its wrench on the wheelset (F, M about the centre).
@@ -389,7 +440,12 @@ def _contact(o, ud, w, s, k, gam, yw, zw, r, yr, delta, aref, bref, dref, cx, cy
         elif method == 3:
             fx, fy, mz = fastsim_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, 1, flex)
         elif method == 4:
-            fx, fy, mz = _exact_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my)
+            if warm and ud[H_XWARM] > 0.0 and ud[H_OFF_XWS] > 0.0:
+                pn_, px_, py_, DX_, DF_, Mt_, st_, W_ = _xws(ud, slot, mx, my)
+                fx, fy, mz = _exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn_,
+                                              px_, py_, DX_, DF_, Mt_, st_, W_)
+            else:
+                fx, fy, mz = _exact_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my)
         if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(mz)):
             # the method failed (exact: not converged, NaN by contract). Never let
             # it reach the dynamics silently: flag it (sticky, first case kept),
@@ -432,9 +488,12 @@ def _contact(o, ud, w, s, k, gam, yw, zw, r, yr, delta, aref, bref, dref, cx, cy
 
 
 @njit(cache=True, error_model="numpy")
-def kernel(qpos, qvel, qfrc, ud):
+def kernel(qpos, qvel, qfrc, ud, warm):
     """Add the wheel-rail forces of every wheelset to ``qfrc``; diagnostics into ``ud``'s out block.
 
+    ``warm``: method "exact" may warm-start each contact from its workspace in ``ud`` (when
+    :func:`pack` enabled it) and updates it. The installed callback passes True; :func:`evaluate`
+    (logging) False, so that logging never changes a run's sequence of solves.
     Returns the number of wheelsets outside their contact table (0 normally).
     """
     nws = int(ud[H_NWS])
@@ -568,7 +627,8 @@ def kernel(qpos, qvel, qfrc, ud):
                 ew = 0.0
                 if cm > 0:
                     e0, e1, ew = _nht.entry_pair(emap, nhs, s, k, jn, tt)
-                f6 = _contact(o, ud, w, s, k, gam, tab[s, k, F_YW], tab[s, k, F_ZW],
+                f6 = _contact(o, ud, w, s, k, (w * 2 + s) * 3 + k, warm, gam, tab[s, k, F_YW],
+                              tab[s, k, F_ZW],
                               r0 + tab[s, k, F_DR], tab[s, k, F_YR], delta, aref, bref, dref,
                               cx, cy, cz, cp, spsi, roll, psi, vcx, vcy, vcz, wx, wy, wz,
                               tangential, method, fnref, chi, mu, G, nu, mx, my, flex, cm, nhg,
@@ -585,7 +645,8 @@ def kernel(qpos, qvel, qfrc, ud):
                     if cm > 0:
                         # at a node (t = jh) the pair's first entry is that node's own
                         eh = _nht.entry_pair(emap, nhs, s, kh, jh, float(jh))[0]
-                    f6 = _contact(oh, ud, w, s, kh, data[s, kh, F_GAMMA, jh], data[s, kh, F_YW, jh],
+                    f6 = _contact(oh, ud, w, s, kh, (w * 2 + s) * 3 + 2, warm,
+                                  data[s, kh, F_GAMMA, jh], data[s, kh, F_YW, jh],
                                   data[s, kh, F_ZW, jh], r0 + data[s, kh, F_DR, jh],
                                   data[s, kh, F_YR, jh], dh, hz[s, kh, 0, jh], hz[s, kh, 1, jh],
                                   hz[s, kh, 2, jh], cx, cy, cz, cp, spsi, roll, psi, vcx, vcy,
@@ -618,7 +679,7 @@ def _passive_cb(m, d):
     qpos = carray(_f64_ptr(words[OFF_QPOS // 8]), (int(ud[H_NQ]),))
     qvel = carray(_f64_ptr(words[OFF_QVEL // 8]), (int(ud[H_NV]),))
     qfrc = carray(_f64_ptr(words[OFF_QFRC // 8]), (int(ud[H_NV]),))
-    kernel(qpos, qvel, qfrc, ud)
+    kernel(qpos, qvel, qfrc, ud, True)
 
 
 
@@ -626,7 +687,7 @@ def _passive_cb(m, d):
 def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 20),
          flex: str = "three", fn_ref: float | None = None, chi: float | None = None,
          E: float | None = None, nu: float | None = None, v_min: float = 0.05,
-         hidden_window: float = 5e-4, gap_table=None) -> np.ndarray:
+         hidden_window: float = 5e-4, gap_table=None, exact_warm: bool = True) -> np.ndarray:
     """The userdata vector for one model/scene (see the layout constants).
 
     ``gap_table`` (:class:`wheelrail.nonhertz.table.GapTable` built on ``table``): the normal
@@ -636,6 +697,15 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
 
     ``hidden_window`` (m): lateral range searched for a contact point the table's two slots
     hide at the current y (:func:`_hidden_node`); 0 switches the search off.
+
+    ``exact_warm`` (method "exact"): each contact's solve starts from that contact's last
+    solution (pressure, tractions, Anderson pairs; :func:`wheelrail.exact._kernels.exact_totals_ws`),
+    kept in this userdata (:data:`XWS_SLOTS` workspaces of :func:`xws_len` doubles). The forces
+    are the discrete exact-theory solution to the solver's tolerance either way (a warm and a
+    cold solve differ by ~1e-7 mu fn), 2-3x faster warm, but they then depend on the sequence of
+    callback calls within that tolerance: a run is reproducible from ``pack``/reset (the state
+    is part of this ``mjData``; ``mujoco.rollout`` threads each have their own), not bit-identical
+    to a cold-start run. False: every call solves from zero (stateless).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
@@ -665,7 +735,7 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
         if method not in ("fastsim", "none"):
             raise ValueError(f"contact {gap_table.method!r} takes method 'fastsim' (its FASTSIM "
                              f"strips) or 'none', got {method!r}")
-    size = userdata_size(n, gap_table)
+    size = userdata_size(n, gap_table, method=method, grid=(mx, my))
     if model.nuserdata < size:
         raise ValueError(f"model.nuserdata = {model.nuserdata} < {size} needed; build with nuserdata")
     ud = np.zeros(model.nuserdata)
@@ -725,6 +795,10 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
         ud[H_NH_M] = gap_table.m
         ud[off:off + gap_table.size] = gap_table.flat()
         off += gap_table.size
+    if method == "exact":
+        ud[H_OFF_XWS] = off
+        ud[H_XWARM] = 1.0 if exact_warm else 0.0
+        off += XWS_SLOTS * xws_len(mx, my)     # zeros: no history (a cold first solve)
     return ud
 
 
@@ -785,7 +859,7 @@ def failure(ud: np.ndarray) -> dict | None:
 def evaluate(data) -> tuple[np.ndarray, int]:
     """Run the kernel at ``data``'s state from Python (for logging); returns (qfrc, n_out)."""
     qfrc = np.zeros(data.qvel.shape[0])
-    n_out = kernel(data.qpos, data.qvel, qfrc, data.userdata)
+    n_out = kernel(data.qpos, data.qvel, qfrc, data.userdata, False)
     return qfrc, n_out
 
 

@@ -50,7 +50,8 @@ def prepare(scn: Scenario, *, y0: float | None = None, speed: float | None = Non
     """Model, data and initial state of a scenario (callback not yet installed)."""
     tab = scn.table()
     gtab = scn.gap_table(tab)
-    model, info = builder.build(options=scn.options, nuserdata=coupling.userdata_size(tab.n, gtab))
+    model, info = builder.build(options=scn.options, nuserdata=coupling.userdata_size(
+        tab.n, gtab, method=scn.method, grid=scn.grid))
     data = mujoco.MjData(model)
     V = scn.speed if speed is None else speed
     data.userdata[:] = coupling.pack(model, info, tab, speed=V, method=scn.method, mu=scn.mu,

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -116,3 +117,80 @@ def test_non_finite_force_of_any_method_is_caught():
         ser, status, why = runner.simulate(sim, scn.duration_s, record=False)
     assert status == "diverged" and "'fastsim' returned a non-finite force" in why
     assert np.all(np.isfinite(sim.data.qpos))
+
+
+def _step_and_compare(sim, nstep, every):
+    """Step one at a time; every ``every`` steps compare the callback's own last evaluation (the
+    warm-started solve of RK4's last stage, read from the out block before any logging call)
+    with a cold stateless solve at the same inputs. Returns the worst difference in mu fn."""
+    G = sim.data.userdata[coupling.H_G]
+    nu = sim.data.userdata[coupling.H_NU]
+    mx, my = SCN.grid
+    worst = 0.0
+    n = 0
+    for i in range(nstep):
+        mujoco.mj_step(sim.model, sim.data)
+        if (i + 1) % every:
+            continue
+        out = coupling.outputs(sim.data.userdata)
+        for s in range(2):
+            o = out[0, s, 0]
+            fn = o[coupling.O_FN]
+            assert fn > 0.0
+            ref = exact_totals(o[coupling.O_A], o[coupling.O_B], fn, o[coupling.O_XI],
+                               o[coupling.O_ETA], o[coupling.O_PHI], SCN.mu, G, nu, mx, my)
+            got = (o[coupling.O_FX], o[coupling.O_FY], o[coupling.O_MZ])
+            d = max(abs(got[0] - ref[0]), abs(got[1] - ref[1]),
+                    abs(got[2] - ref[2]) / math.sqrt(o[coupling.O_A] * o[coupling.O_B]))
+            worst = max(worst, d / (SCN.mu * fn))
+            n += 1
+    assert n > 0
+    return worst
+
+
+def test_warm_started_callback_solves_match_cold_solves():
+    # The callback warm-starts each contact from its last solution (wheelrail.exact._kernels.
+    # exact_totals_ws; state in mjData.userdata). Both solves stop on the same test (TANG max
+    # step 1e-6 of mu p_max), so they are the same discrete solution to the solver's tolerance:
+    # the bench's stopping-test study (BENCHMARKS.md, "Exact theory") measures force errors of
+    # cold, warm and ramp solves of at most ~2e-7 mu fn against a 1e-10 solve; allow 1e-6.
+    # A warm solve that stops too early (e.g. accepting its start, the last call's solution)
+    # shows as errors of the size of the force change between calls. Starting from another
+    # contact's state would still converge to the right forces (the start only costs
+    # iterations), so the slot bookkeeping is checked separately below.
+    sim = runner.prepare(SCN.validate())
+    assert sim.data.userdata[coupling.H_XWARM] == 1.0 and sim.data.userdata[coupling.H_OFF_XWS] > 0
+    with coupling.installed():
+        worst = _step_and_compare(sim, 120, 10)
+    assert worst < 1e-6
+    # the workspaces of the two loaded contacts were really used: each holds a pressure and
+    # has counted its solves (state[4], the predictor's stored solves); the others stay empty
+    mx, my = SCN.grid
+    used = []
+    for slot in range(coupling.XWS_SLOTS):
+        pn, px, py, DX, DF, Mt, state, W = coupling._xws(sim.data.userdata, slot, mx, my)
+        used.append(bool(pn.sum() > 0.0 and state[4] >= 1))
+    assert used == [slot in (0, 3) for slot in range(coupling.XWS_SLOTS)]   # (w=0, s=0/1, k=0)
+
+
+def test_warm_started_run_is_reproducible_and_follows_the_cold_run():
+    # The warm-start state is part of the mjData (zeroed by pack): two runs from prepare() are
+    # bit-identical. Against a stateless run (exact_warm=False) the forces differ within the
+    # solver tolerance (above: < 1e-6 mu fn, i.e. < 4e-5 of the forces here, |F| < 0.025 mu fn),
+    # so the lateral motion may differ by no more than that share of its drift; 1e-4 allowed.
+    scn = SCN.replace(duration_s=0.03, log_dt_s=0.005).validate()
+    runs = [_run(scn) for _ in range(2)]
+    for r in runs:
+        assert r[2] == "ok", r[3]
+    np.testing.assert_array_equal(runs[0][1]["wheelset_y"], runs[1][1]["wheelset_y"])
+    np.testing.assert_array_equal(runs[0][1]["fy"], runs[1][1]["fy"])
+    sim = runner.prepare(scn)
+    sim.data.userdata[coupling.H_XWARM] = 0.0
+    with coupling.installed():
+        cold, status, why = runner.simulate(sim, scn.duration_s, record=False)
+    assert status == "ok", why
+    y_w = runs[0][1]["wheelset_y"][:, 0]
+    y_c = cold["wheelset_y"][:, 0]
+    drift = np.max(np.abs(y_c - scn.y0_m))
+    assert drift > 1e-7
+    assert np.max(np.abs(y_w - y_c)) < 1e-4 * drift

@@ -3,8 +3,9 @@
 Registers ``creep_forces(..., method="exact")``. Lower-level entry for any grid and pressure
 or gap: :class:`ExactSolver` (``solve_normal``, ``solve_tangential``, ``solve_hertz``).
 Numba entries for nopython callers: :func:`wheelrail.exact._kernels.exact_totals` (stateless,
-signature of the other ``*_totals`` kernels) and :func:`wheelrail.exact._kernels.solve_hertz_nb`
-(kept influence tables and workspace: warm start).
+signature of the other ``*_totals`` kernels), :func:`wheelrail.exact._kernels.exact_totals_ws`
+(the same with a caller-kept workspace: warm start, as the simulation's callback uses it) and
+:func:`wheelrail.exact._kernels.solve_hertz_nb` (kept influence tables and workspace).
 Validation record: docs/validation/exact.md.
 """
 from __future__ import annotations

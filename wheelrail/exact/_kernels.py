@@ -865,7 +865,7 @@ def solve_hertz_nb(a, b, fn, xi, eta, phi, mu, G, nu, margin, Bnear, An_hat, Bxx
     Gap ``A x^2 + B y^2`` with the curvatures of the Hertz ellipse (a, b, fn); discrete NORM for
     ``fn`` (skipped when ``solve_pn`` is False: ``pn`` is then reused, e.g. unchanged a, b, fn);
     steady-rolling TANG warm-started from ``px, py``. The kernel arrays come from
-    :func:`kernel_tables` for ``ratio = (b my) / (a mx)``; the caller keeps them while the grid
+    :func:`kernel_tables` for ``ratio = dy / dx = (b mx) / (a my)``; the caller keeps them while the grid
     shape and that ratio are unchanged. Returns ``(fx, fy, mz, iterations, residual, converged)``;
     ``converged`` False (never a silent result) when NORM or TANG did not reach ``tol``.
     ``spin_shift``: see :meth:`wheelrail.exact.ExactSolver.solve_tangential` (1/6 there).
@@ -941,25 +941,64 @@ def exact_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my):
     """Stateless exact-theory totals ``(fx, fy, mz)`` of one Hertzian contact, nopython.
 
     Same signature as the other methods' ``*_totals`` kernels (for the simulation's force
-    callback): builds the influence tables for this grid and ellipse (0.2-0.8 ms at 20²-40²),
+    callback): builds the influence tables for this grid and ellipse (0.04-0.3 ms at 12²-40²),
     solves NORM from Hertz's pressure and TANG from zero, default tolerances (TANG 1e-6, NORM
     1e-8), CONTACT's spin offset 1/6, margin ``max(0.1, 2/min(mx, my))``. For repeated calls
-    prefer :func:`solve_hertz_nb` with kept kernel tables and workspace (warm start).
+    prefer :func:`exact_totals_ws` (a kept workspace: warm start).
     Returns NaN forces when the iteration did not converge (2000 iterations) -- a loud signal
     in the caller, never a silently wrong number. ``fn <= 0`` gives zeros.
     """
-    if fn <= 0.0:
-        return 0.0, 0.0, 0.0
-    margin = max(0.1, 2.0 / min(mx, my))
-    Bnear, An_hat, Bxx_hat, Bxy_hat, Byy_hat = kernel_tables(mx, my, (b * mx) / (a * my), nu)
     pn = np.zeros((mx, my))
     px = np.zeros((mx, my))
     py = np.zeros((mx, my))
-    DX, DF, Mt, state, W = new_workspace(mx, my, 20)
-    fx, fy, mz, it, res, ok = solve_hertz_nb(a, b, fn, xi, eta, phi, mu, G, nu, margin, Bnear,
-                                             An_hat, Bxx_hat, Bxy_hat, Byy_hat, pn, px, py, DX,
-                                             DF, Mt, state, W, True, 1e-6, 2000, 3.0, 20,
-                                             1.0 / 6.0)
-    if not ok:
-        return np.nan, np.nan, np.nan
-    return fx, fy, mz
+    DX, DF, Mt, state, W = new_workspace(mx, my, TOTALS_MEMORY)
+    return exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, DF, Mt,
+                           state, W)
+
+
+#: Anderson memory of :func:`exact_totals` and :func:`exact_totals_ws`
+TOTALS_MEMORY = 20
+
+
+@njit(cache=True)
+def _clear(pn, px, py, state):
+    pn[:, :] = 0.0
+    px[:, :] = 0.0
+    py[:, :] = 0.0
+    state[:] = 0
+
+
+@njit(cache=True)
+def exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, DF, Mt, state,
+                    W):
+    """:func:`exact_totals` warm-started from a caller-kept workspace (time stepping).
+
+    ``pn, px, py`` (mx, my) and ``DX, DF, Mt, state, W`` (:func:`new_workspace` with memory
+    :data:`TOTALS_MEMORY`) hold the last solution of this contact and are updated: NORM starts
+    from the last pressure scaled to ``fn`` (the grid is scaled with a, b, so for a Hertzian gap
+    it is the discrete solution up to the change of a/b), TANG from the last tractions with the
+    kept Anderson pairs and the secant predictor of :func:`tang_steady_ws`. All zeros = no
+    history: a cold start, the same solve as :func:`exact_totals`. The result is the discrete
+    solution to the solver's tolerance whatever the start (TANG max step 1e-6 of mu p_max: the
+    forces of a warm and a cold solve differ by ~1e-7 mu fn, ``make bench``'s stopping-test
+    study), but not bit-identical to a cold solve. A warm start that does not converge is
+    retried cold; NaN forces (and a cleared workspace) only when the cold solve fails too.
+    ``fn <= 0`` (no contact) gives zeros and clears the workspace.
+    """
+    if fn <= 0.0:
+        _clear(pn, px, py, state)
+        return 0.0, 0.0, 0.0
+    margin = max(0.1, 2.0 / min(mx, my))
+    Bnear, An_hat, Bxx_hat, Bxy_hat, Byy_hat = kernel_tables(mx, my, (b * mx) / (a * my), nu)
+    for attempt in range(2):
+        warm = pn.sum() > 0.0
+        fx, fy, mz, it, res, ok = solve_hertz_nb(a, b, fn, xi, eta, phi, mu, G, nu, margin, Bnear,
+                                                 An_hat, Bxx_hat, Bxy_hat, Byy_hat, pn, px, py,
+                                                 DX, DF, Mt, state, W, True, 1e-6, 2000, 3.0,
+                                                 TOTALS_MEMORY, 1.0 / 6.0)
+        if ok:
+            return fx, fy, mz
+        _clear(pn, px, py, state)
+        if not warm:
+            break
+    return np.nan, np.nan, np.nan
