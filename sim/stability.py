@@ -15,7 +15,9 @@ the discrete eigenvalues ``mu``; continuous ones are ``s = log(mu) / dt``. The l
 speed is the lowest speed at which the real part of an oscillatory eigenvalue (0.3-15 Hz)
 crosses zero (bisection), whichever mode it is; every mode is labelled by what moves
 (:func:`eigen`: wheelsets, carbody lateral, carbody yaw, other), and the first crossing of each
-kind is reported beside it. The linearisation needs smooth forces: creep forces from Kalker's
+kind is reported beside it; the modes are also followed across speeds by their lateral shape
+(:func:`track_modes`, MAC), with each tracked mode's crossing (``tracked_modes``, and a root-locus
+figure). The linearisation needs smooth forces: creep forces from Kalker's
 linear theory and no Coulomb friction (MuJoCo's frictionloss is non-smooth), as in every
 linear stability analysis; the time-domain counterpart with the same settings (criterion
 "lateral": the carbody must settle too) is reported beside it. ``mjd_transitionFD`` does not
@@ -258,7 +260,91 @@ def eigen(scn: Scenario, v_kmh: float, *, settle_s: float = 0.6, eps: float = 1e
     groups = np.stack([ws, cb_lat, cb_yaw])
     names = np.array(["wheelsets", "carbody lateral", "carbody yaw"])
     kind = np.where(has_lat, names[np.argmax(groups, axis=0)], "other")
-    return {"speed_kmh": v_kmh, "s": s, "wheelset_share": np.nan_to_num(share), "kind": kind}
+    # the lateral mode shape in metres (complex), for following a mode across speeds (MAC)
+    v = vec[:m.nv]
+    comps = [c for dd in sim.ws_dadr for c in (v[dd + 1], l0 * v[dd + 5])]
+    if sim.car_dadr is not None:
+        c = sim.car_dadr
+        comps += [v[c + 1], v[c + 3], a * v[c + 5]]
+    return {"speed_kmh": v_kmh, "s": s, "wheelset_share": np.nan_to_num(share), "kind": kind,
+            "shape": np.array(comps)}
+
+
+def mac(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion ``|u_i^H v_j|^2 / (|u_i|^2 |v_j|^2)`` of the columns of two
+    complex mode-shape arrays (Allemang & Brown 1982): 1 for the same shape (any complex
+    scale), 0 for orthogonal ones."""
+    num = np.abs(u.conj().T @ v) ** 2
+    den = np.outer(np.sum(np.abs(u) ** 2, axis=0), np.sum(np.abs(v) ** 2, axis=0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(den > 0, num / den, 0.0)
+
+
+def _candidates(e: dict, fmin: float, fmax: float) -> np.ndarray:
+    """Indices of the oscillatory lateral modes of an :func:`eigen` result (upper half plane)."""
+    s = e["s"]
+    f = s.imag / (2 * math.pi)
+    return np.flatnonzero(np.isfinite(s) & (f >= fmin) & (f <= fmax) & (e["kind"] != "other"))
+
+
+def _match(prev_shape: np.ndarray, e: dict, fmin: float, fmax: float, mac_min: float):
+    """Best one-to-one match of the columns of ``prev_shape`` among ``e``'s candidate modes
+    (maximum total MAC, scipy's linear_sum_assignment); returns per column (index, MAC), index
+    -1 where the best MAC is below ``mac_min`` (the mode is lost)."""
+    from scipy.optimize import linear_sum_assignment
+    cand = _candidates(e, fmin, fmax)
+    out = [(-1, 0.0)] * prev_shape.shape[1]
+    if cand.size == 0 or prev_shape.shape[1] == 0:
+        return out
+    M = mac(prev_shape, e["shape"][:, cand])
+    rows, cols = linear_sum_assignment(-M)
+    for r, c in zip(rows, cols):
+        if M[r, c] >= mac_min:
+            out[r] = (int(cand[c]), float(M[r, c]))
+    return out
+
+
+def track_modes(scans: list, *, fmin: float = 0.3, fmax: float = 15.0, mac_min: float = 0.6) -> list:
+    """Follow each oscillatory lateral mode across speeds by its shape, not its label.
+
+    ``scans``: :func:`eigen` results at increasing speeds. A track starts at every candidate mode
+    (0.3-15 Hz, lateral content) of the first scan, and at any mode of a later scan that no track
+    reached; from one speed to the next it continues at the mode whose lateral mode shape
+    (``eigen``'s ``shape``, metres) matches best, one-to-one, by the MAC (:func:`mac`); a
+    track ends where the best MAC falls below ``mac_min``. Returns tracks as dicts of lists
+    ``speeds_kmh, re_per_s, freq_hz, kind, wheelset_share, mac`` (``mac``: with the previous
+    speed's shape, 1 at the start). Labels (``kind``) are per speed, so a tracked mode whose
+    composition veers keeps its track while its label may change.
+    """
+    tracks = []
+    live = []      # (track, index in the last scan)
+    for n, e in enumerate(scans):
+        taken = set()
+        if live:
+            prev = np.stack([scans[n - 1]["shape"][:, i] for _, i in live], axis=1)
+            nxt = []
+            for (tr, _), (j, q) in zip(live, _match(prev, e, fmin, fmax, mac_min)):
+                if j >= 0:
+                    _append(tr, e, j, q)
+                    nxt.append((tr, j))
+                    taken.add(j)
+            live = nxt
+        for j in _candidates(e, fmin, fmax):
+            if int(j) not in taken:
+                tr = {k: [] for k in ("speeds_kmh", "re_per_s", "freq_hz", "kind", "wheelset_share", "mac")}
+                _append(tr, e, int(j), 1.0)
+                tracks.append(tr)
+                live.append((tr, int(j)))
+    return tracks
+
+
+def _append(tr: dict, e: dict, j: int, q: float) -> None:
+    tr["speeds_kmh"].append(float(e["speed_kmh"]))
+    tr["re_per_s"].append(float(e["s"][j].real))
+    tr["freq_hz"].append(float(e["s"][j].imag / (2 * math.pi)))
+    tr["kind"].append(str(e["kind"][j]))
+    tr["wheelset_share"].append(float(e["wheelset_share"][j]))
+    tr["mac"].append(float(q))
 
 
 def least_damped(s: np.ndarray, kind: np.ndarray | None = None, want: str | None = None,
@@ -303,11 +389,17 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
     grid = list(v_grid_kmh or np.arange(10.0, scn.v_hi_kmh + 1e-9, 10.0))
     table = []
     memo = {}
+    eig = {}
+
+    def eigen_at(v):
+        if float(v) not in eig:
+            eig[float(v)] = eigen(lin, v)
+        return eig[float(v)]
 
     def re_at(v):
         if float(v) in memo:
             return memo[float(v)]
-        e = eigen(lin, v)
+        e = eigen_at(v)
 
         def mode(i):
             ok = i >= 0
@@ -348,6 +440,8 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
     first = min((r for r in table if crit is not None and r["re"] >= 0 and r["speed_kmh"] >= crit - tol_kmh),
                 key=lambda r: r["speed_kmh"], default=None)
     per_kind = {kd: crossing(f"re_{kd}") for kd in KINDS}
+    speeds = _tracking_speeds(grid, eigen_at, tol_kmh)
+    tracked = _tracked_crossings(track_modes([eigen_at(v) for v in speeds]), eigen_at, tol_kmh)
     res = {"scenario": scn.name, "method": "linear (Kalker), no Coulomb friction",
            "linear_critical_speed_kmh": crit,
            "definition": "lowest speed at which the real part of an oscillatory eigenvalue (0.3-15 Hz) "
@@ -356,6 +450,7 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
                                     "freq_hz": first["freq_hz"], "re_per_s": first["re"],
                                     "wheelset_share": first["wheelset_share"]} if first else None),
            "first_crossing_by_kind_kmh": per_kind,
+           "tracked_modes": tracked,
            "eigen_scan": sorted(table, key=lambda r: r["speed_kmh"])}
     if time_domain:
         # the same smooth scene integrated in time (RK4, the scenario's step): bisection on decay
@@ -373,4 +468,78 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
         out = pathlib.Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         (out / "linear_critical_speed.json").write_text(json.dumps(runner._jsonable(res), indent=2) + "\n")
+        _root_locus(tracked, out / "root_locus.png", scn.name)
     return res
+
+
+def _tracking_speeds(grid: list, eigen_at, min_step: float, mac_ok: float = 0.9) -> list:
+    """The scan speeds for :func:`track_modes`: the grid, halved where a lightly damped mode
+    (Re s > -1 1/s) changes shape fast (its best MAC with the next speed's modes below
+    ``mac_ok``, as where two modes veer), down to steps of ``min_step``."""
+    speeds = sorted(float(v) for v in grid)
+    while True:
+        new = []
+        for v0, v1 in zip(speeds, speeds[1:]):
+            if v1 - v0 <= min_step:
+                continue
+            e0, e1 = eigen_at(v0), eigen_at(v1)
+            c0 = [j for j in _candidates(e0, 0.3, 15.0) if e0["s"][j].real > -1.0]
+            if c0 and min(q for _, q in _match(e0["shape"][:, c0], e1, 0.3, 15.0, 0.0)) < mac_ok:
+                new.append(0.5 * (v0 + v1))
+        if not new:
+            return speeds
+        speeds = sorted(speeds + new)
+
+
+def _tracked_crossings(tracks: list, eigen_at, tol_kmh: float) -> list:
+    """Per tracked mode (:func:`track_modes` on the grid) its first zero crossing of Re s,
+    refined by bisection: at each midpoint the mode is the one matching (MAC) the shape at the
+    lower end of the bracket. Keeps the tracks that span two or more grid speeds."""
+    out = []
+    for tr in tracks:
+        v = tr["speeds_kmh"]
+        if len(v) < 2:
+            continue
+        cross = None
+        for n in range(len(v) - 1):
+            if tr["re_per_s"][n] < 0 <= tr["re_per_s"][n + 1]:
+                lo, hi = v[n], v[n + 1]
+                e_lo = eigen_at(lo)
+                j_lo = int(np.argmin(np.abs(e_lo["s"] - complex(tr["re_per_s"][n],
+                                                               2 * math.pi * tr["freq_hz"][n]))))
+                shape = e_lo["shape"][:, [j_lo]]
+                ok = True
+                at_hi = (tr["freq_hz"][n + 1], tr["kind"][n + 1], tr["wheelset_share"][n + 1])
+                while hi - lo > tol_kmh:
+                    mid = 0.5 * (lo + hi)
+                    e = eigen_at(mid)
+                    j, q = _match(shape, e, 0.3, 15.0, 0.6)[0]
+                    if j < 0:
+                        ok = False        # lost inside the bracket: keep the bracket so far
+                        break
+                    if e["s"][j].real < 0:
+                        lo, shape = mid, e["shape"][:, [j]]
+                    else:
+                        hi = mid
+                        at_hi = (float(e["s"][j].imag / (2 * math.pi)), str(e["kind"][j]),
+                                 float(e["wheelset_share"][j]))
+                # the mode at the first unstable speed of the bracket
+                cross = {"speed_kmh": 0.5 * (lo + hi), "bracket_kmh": [lo, hi], "refined": ok,
+                         "freq_hz": at_hi[0], "kind": at_hi[1], "wheelset_share": at_hi[2]}
+                break
+        out.append({**tr, "crossing": cross,
+                    "label": (f"mode {len(out) + 1}: {tr['freq_hz'][0]:.2f} Hz at {v[0]:g} km/h "
+                              f"({tr['kind'][0]})")})
+    return out
+
+
+def _root_locus(tracked: list, path, name: str) -> None:
+    """Re s against speed of the tracked modes that come within 1 1/s of zero (axis clipped to
+    -1.5 ... 1.5 1/s, the region of the crossings)."""
+    from viz import figures
+    curves = {tr["label"]: (tr["speeds_kmh"], tr["re_per_s"]) for tr in tracked
+              if max(tr["re_per_s"]) > -1.0}
+    if curves:
+        figures.series_grid(None, curves, path, xlabel="speed (km/h)", ylabel="Re s (1/s)",
+                            title=f"{name}: tracked lateral modes (MAC), linear scene",
+                            ylim=(-1.5, 1.5))

@@ -37,8 +37,9 @@ def wheelset_lateral(t, y, path, *, title: str = "", labels=("front wheelset", "
 
 
 def series_grid(x, curves: dict, path, *, xlabel: str = "", ylabel: str = "", title: str = "",
-                logy: bool = False, markers: bool = True):
-    """Several named curves y(x) on one axis: ``curves = {label: (x, y)}`` or ``{label: y}``."""
+                logy: bool = False, markers: bool = True, ylim=None):
+    """Several named curves y(x) on one axis: ``curves = {label: (x, y)}`` or ``{label: y}``;
+    ``ylim`` = (low, high) clips the y axis."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
     for lab, c in curves.items():
@@ -46,6 +47,9 @@ def series_grid(x, curves: dict, path, *, xlabel: str = "", ylabel: str = "", ti
         ax.plot(xx, yy, "o-" if markers else "-", ms=3, lw=1.1, label=lab)
     if logy:
         ax.set_yscale("log")
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+        ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3, which="both")
