@@ -4,7 +4,14 @@
    wheelrail.kalker) at vanishing creepage (pure adhesion, ``mu = inf``) for a/b from 0.1 to 10:
    m x m grids over the ellipse's box (m = 64, 128, 256), Hertz pressure prescribed, spin term
    unshifted (``spin_shift = 0``: the discretisation keeps the reciprocity C23 = C32), Richardson
-   extrapolation with the observed order. Acceptance: within 1 % of the table.
+   extrapolation with the observed order. Acceptance: within 1 % of the table. For the
+   elongated ellipses (a/b = 5, 10: elements 5-10 times longer in x than in y) the values on one
+   grid carry a staircase error of the discrete contact edge (+-0.5 % at m = 64, +-0.1 % at
+   m = 288, not smooth in m), so three-grid Richardson is unreliable there: each value is the
+   mean over eight box margins 0.10 ... 0.14 (the element centres move against the ellipse
+   edge; the scatter gives a standard error), and the limit is a weighted least-squares fit
+   v0 + C/m over m = 64, 96, 128, 192, 256 (first order: the upwind difference), whose chi^2
+   is checked.
 2. The hard case of the reference study (large spin and lateral creepage together, partial
    slip): forces on 20x20 ... 160x160 (seven grids), fit v0 + C h^p (observed order p,
    extrapolated v0); 40x40 within 1 % of mu fn of the extrapolated forces.
@@ -24,9 +31,9 @@ E, NU = 2.1e11, 0.28
 AB = (0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0)
 
 
-def cij(solver, ab, m, spin_shift=1.0 / 6.0, square=False):
-    """(C11, C22, C23, C33) on an m x m grid (``square``: ~m^2 square elements instead);
-    C23 from Fy under spin."""
+def cij(solver, ab, m, spin_shift=1.0 / 6.0, square=False, margin=0.1):
+    """(C11, C22, C23, C33) on an m x m grid (``square``: ~m^2 square elements instead) over
+    the ellipse's box enlarged by ``margin``; C23 from Fy under spin."""
     G = solver.G
     c = 5e-3
     a, b = c * math.sqrt(ab), c / math.sqrt(ab)
@@ -36,13 +43,49 @@ def cij(solver, ab, m, spin_shift=1.0 / 6.0, square=False):
     else:
         mx = my = m
     eps = 1e-6
-    k = dict(mu=math.inf, grid=(mx, my), margin=0.1, pressure="hertz", maxit=20000, tol=1e-10,
+    k = dict(mu=math.inf, grid=(mx, my), margin=margin, pressure="hertz", maxit=20000, tol=1e-10,
              spin_shift=spin_shift)
     r1 = solver.solve_hertz(a, b, 50e3, eps, 0, 0, **k)
     r2 = solver.solve_hertz(a, b, 50e3, 0, eps, 0, **k)
     r3 = solver.solve_hertz(a, b, 50e3, 0, 0, eps / c, **k)
     return np.array([-r1.fx / (G * a * b * eps), -r2.fy / (G * a * b * eps),
                      -r3.fy / (G * c ** 3 * eps / c), -r3.mz / (G * c ** 4 * eps / c)])
+
+
+#: box margins averaged over for the elongated ellipses (module docstring)
+MARGINS = tuple(0.10 + 0.04 * (k + 0.5) / 8 for k in range(8))
+AVG_GRIDS = (64, 96, 128, 192, 256)
+AVG_AB = (5.0, 10.0)
+
+
+def cij_margin_mean(solver, ab, m, margins=MARGINS):
+    """(mean, standard error) of (C11, C22, C23, C33) on m x m grids over the box margins."""
+    v = np.array([cij(solver, ab, m, 0.0, margin=mg) for mg in margins])
+    return v.mean(axis=0), v.std(axis=0, ddof=1) / math.sqrt(len(margins))
+
+
+def fit_first_order(ms, means, ses):
+    """Weighted least squares v = v0 + C / m; returns (v0, standard error of v0, chi^2, dof)."""
+    h = 1.0 / np.asarray(ms, float)
+    w = 1.0 / np.maximum(np.asarray(ses, float), 1e-12)
+    M = np.column_stack([np.ones_like(h), h]) * w[:, None]
+    y = np.asarray(means, float) * w
+    coef, *_ = np.linalg.lstsq(M, y, rcond=None)
+    cov = np.linalg.inv(M.T @ M)
+    chi2 = float(np.sum((M @ coef - y) ** 2))
+    return float(coef[0]), float(math.sqrt(cov[0, 0])), chi2, len(ms) - 2
+
+
+def cij_averaged_study(nu, abs_=AVG_AB, ms=AVG_GRIDS):
+    """{a/b: (per grid (mean, se), per coefficient (v0, se, chi2, dof))} at Poisson's ratio nu."""
+    s = ExactSolver(E=E, nu=nu)
+    out = {}
+    for ab in abs_:
+        per = [cij_margin_mean(s, ab, m) for m in ms]
+        fits = [fit_first_order(ms, [p[0][k] for p in per], [p[1][k] for p in per])
+                for k in range(4)]
+        out[ab] = (per, fits)
+    return out
 
 
 def richardson(v1, v2, v3, r=2.0):
@@ -121,12 +164,25 @@ _NAMES = ("C11", "C22", "C23", "C33")
 # docs/validation/exact.md): the test stays strict and is expected to fail there.
 # C33 at a/b = 5 and 10 was here until the nu-interpolation of wheelrail.kalker was corrected
 # (1/C -> C for C33; see test_creepage_coefficients_at_a_tabulated_nu below and the record).
-_DISAGREE = {(10.0, 1): "converged C22 about 1 % above the table value"}
+_DISAGREE = {(10.0, 1): "converged C22 1.24 % above the table value (margin-averaged fit)"}
 
 
 @functools.lru_cache(maxsize=None)
 def _cij_rows():
-    return {row[0]: row for row in cij_study(CIJ_GRIDS)}
+    return {row[0]: row for row in cij_study(CIJ_GRIDS, tuple(ab for ab in AB if ab not in AVG_AB))}
+
+
+@functools.lru_cache(maxsize=None)
+def _cij_avg(nu):
+    return cij_averaged_study(nu)
+
+
+def _check_fit(fit):
+    """The first-order model must describe the margin-averaged values (chi^2 per degree of
+    freedom below 4: else the extrapolation is not trustworthy and the test says so)."""
+    v0, se, chi2, dof = fit
+    assert chi2 <= 4.0 * max(dof, 1), f"first-order fit does not describe the data: chi2 = {chi2:.1f}, dof = {dof}"
+    return v0
 
 
 def _cij_params():
@@ -142,7 +198,15 @@ def _cij_params():
 @pytest.mark.validate
 @pytest.mark.parametrize("ab, k", _cij_params())
 def test_creepage_coefficients_grid_converged(ab, k):
-    """Extrapolated (64², 128², 256², observed order) Cij within 1 % of Kalker's Table E.3."""
+    """Extrapolated Cij within 1 % of Kalker's Table E.3 (nu = 0.28, interpolated in nu by
+    wheelrail.kalker): 64², 128², 256² with Richardson's observed order; for a/b = 5, 10 the
+    margin-averaged first-order fit over 64² ... 192² (module docstring)."""
+    if ab in AVG_AB:
+        per, fits = _cij_avg(NU)[ab]
+        got = _check_fit(fits[k])
+        ref = kalker.coefficients(ab, NU)[k]
+        assert got == pytest.approx(ref, rel=0.01), (per, fits[k])
+        return
     _, vals, ext, ref = _cij_rows()[ab]
     assert ext[k][0] == pytest.approx(ref[k], rel=0.01), (vals, ext[k])
 
@@ -151,25 +215,22 @@ def test_creepage_coefficients_grid_converged(ab, k):
 # the solver alone where the ellipse is most elongated. Table values (Kalker 1990, Table E.3,
 # b/a = 0.2 and 0.1, nu = 0.25): C11 7.78, 11.7; C22 8.14, 12.8; C23 6.63, 14.6; C33 0.601, 0.526.
 _TAB_025 = {5.0: (7.78, 8.14, 6.63, 0.601), 10.0: (11.7, 12.8, 14.6, 0.526)}
+# converged values more than 1 % from this column (docs/validation/exact.md): strict xfail
+_DISAGREE_025 = {(10.0, 1): "converged C22 1.22 % above the table's 12.8 (fit standard error 0.05 %)",
+                 (10.0, 3): "converged C33 1.10 % above the table's 0.526 (fit standard error 0.3 %; "
+                            "the spin-shifted discretisation gives the same limit to 0.1 %)"}
 
 
-@functools.lru_cache(maxsize=None)
 def _cij_rows_025():
-    s = ExactSolver(E=E, nu=0.25)
-    out = {}
-    for ab in _TAB_025:
-        vals = [cij(s, ab, m, 0.0) for m in CIJ_GRIDS]
-        out[ab] = [richardson(vals[0][k], vals[1][k], vals[2][k])[0] for k in range(4)]
-    return out
+    return {ab: [_check_fit(f) for f in _cij_avg(0.25)[ab][1]] for ab in _TAB_025}
 
 
 @pytest.mark.validate
 @pytest.mark.parametrize("ab, k", [pytest.param(ab, k, id=f"{_NAMES[k]}-ab{ab:g}", marks=(
-    [pytest.mark.xfail(strict=True, reason="converged C22 1.05 % above the table's 12.8 (two "
-                       "discretisations agree to 0.01 %)")] if (ab, k) == (10.0, 1) else []))
+    [pytest.mark.xfail(strict=True, reason=_DISAGREE_025[(ab, k)])] if (ab, k) in _DISAGREE_025 else []))
     for ab in _TAB_025 for k in range(4)])
 def test_creepage_coefficients_at_a_tabulated_nu(ab, k):
-    """Extrapolated (64², 128², 256²) Cij at nu = 0.25 within 1 % of the table column."""
+    """Margin-averaged, extrapolated Cij at nu = 0.25 within 1 % of the table column."""
     got = _cij_rows_025()[ab][k]
     assert got == pytest.approx(_TAB_025[ab][k], rel=0.01)
 
@@ -199,9 +260,28 @@ def _markdown_cij(rows, ms):
     return "\n".join(out)
 
 
+def _markdown_avg(nu, study, ms=AVG_GRIDS):
+    names = ("C11", "C22", "C23", "C33")
+    out = [f"nu = {nu:g}, mean (standard error) over {len(MARGINS)} box margins 0.10-0.14:", "",
+           "| a/b | | " + " | ".join(f"{m}²" for m in ms)
+           + " | fit v0 + C/m (se, chi²/dof) | Kalker Table E.3 | difference |",
+           "|---|---|" + "---:|" * len(ms) + "---:|---:|---:|"]
+    for ab, (per, fits) in study.items():
+        ref = kalker.coefficients(ab, nu)
+        for k in range(4):
+            v0, se, chi2, dof = fits[k]
+            out.append(f"| {ab:g} | {names[k]} | " + " | ".join(f"{p[0][k]:.4f} ({p[1][k]:.4f})" for p in per)
+                       + f" | {v0:.4f} ({se:.4f}, {chi2:.1f}/{dof}) | {ref[k]:.4f} | "
+                       f"{100 * (v0 / ref[k] - 1):+.2f} % |")
+    return "\n".join(out)
+
+
 if __name__ == "__main__":
     import sys
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
+    if what == "avg":
+        nu = float(sys.argv[2]) if len(sys.argv) > 2 else NU
+        print(_markdown_avg(nu, cij_averaged_study(nu)))
     if what in ("all", "cij"):
         ms = tuple(int(v) for v in sys.argv[4].split(",")) if len(sys.argv) > 4 else CIJ_GRIDS
         shift = float(sys.argv[2]) if len(sys.argv) > 2 else 0.0
