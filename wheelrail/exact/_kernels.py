@@ -469,14 +469,16 @@ def march(sx, sy, px, py, qx, qy, g, inc, bounded, dxx, dyy, alpha, adhesion):
     return nadh
 
 
-@njit(cache=True, inline="always")
-def _clip(px, py, i, j, gg):
-    """Scale element (i, j)'s traction back onto the bound |p| <= gg."""
-    a2 = px[i, j] * px[i, j] + py[i, j] * py[i, j]
+@njit(cache=True)
+def _clip(a, b, gg):
+    """The traction (a, b) scaled back onto the bound |p| <= gg. Scalars in and out: a helper
+    taking the traction arrays costs reference counting per call (~25 ns, 20 % of an
+    iteration at 40 x 40 when called per element)."""
+    a2 = a * a + b * b
     if a2 > gg * gg:
         f = gg / math.sqrt(a2) if a2 > 0.0 else 0.0
-        px[i, j] *= f
-        py[i, j] *= f
+        return a * f, b * f
+    return a, b
 
 
 @njit(cache=True)
@@ -488,7 +490,7 @@ def _project(px, py, g, inc, bounded):
                 px[i, j] = 0.0
                 py[i, j] = 0.0
             elif bounded:
-                _clip(px, py, i, j, g[i, j])
+                px[i, j], py[i, j] = _clip(px[i, j], py[i, j], g[i, j])
 
 
 @njit(cache=True)
@@ -587,9 +589,11 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     Workspace (kept between calls for warm starts): ``DX`` holds the ``dq`` and ``DF`` the
     ``df`` of the stored pairs (memory, >= 2 x contact elements), ``Mt`` (memory, memory) their
     Gram matrix, ``state`` = (number of stored pairs, next slot, contact-set size, contact-set
-    checksum, number of stored solves, their contact-set checksum), ``W`` (3, >= 2 x contact
-    elements) the rigid slip of the last two solves and the solution of the one before the
-    last. A warm start keeps the pairs of the previous solve -- they describe the same
+    checksum, number of stored solves, their contact-set checksum, stored-slip flag), ``W``
+    (6, >= 2 x contact elements) the rigid slip of the last two solves, the solution of the one
+    before the last, and of the last converged solve its last iterate ``x``, the product
+    ``B x`` and the accepted tractions ``q = march(x)``. (Workspaces of 6 counters and 3 rows
+    work without the stored slip.) A warm start keeps the pairs of the previous solve -- they describe the same
     operator when only the creepages changed (same contact set) -- so a slowly varying problem
     converges in a few iterations. The history is cleared when the contact set differs or the
     residual grows tenfold.
@@ -600,6 +604,10 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     ``w - w1 = lam (w1 - w0) + r``; if the change continues the last one (``|r| <= 0.1 |w - w1|``,
     ``0 < lam <= 2``) the iteration starts from ``p1 + lam (p1 - p0)``, projected onto the
     bound, instead of ``p1``: first-order extrapolation along the path of the creepages.
+    Otherwise, when ``px, py`` come in as the last converged solution ``q``, the iteration
+    starts from that solve's last iterate ``x`` instead (as close to the solution: the stopping
+    test bounds ``|q - x|``), whose slip for the new creepages is ``w + B x`` without an FFT
+    product: a warm start saves one slip evaluation.
 
     Returns ``(iterations, residual, converged, adhesion)``.
     """
@@ -641,6 +649,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         p1[t] = px[i, j]
         p1[nc + t] = py[i, j]
     nsol = 0
+    predicted = False
     if W.shape[0] >= 3 and W.shape[1] >= n and state.shape[0] >= 6 and state[5] == chk \
             and state[2] == nc:
         nsol = state[4]
@@ -658,6 +667,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             lam = dn / do
             r2 = dd - lam * dn          # |w - w1 - lam (w1 - w0)|^2
             if 0.0 < lam <= 2.0 and r2 <= 0.01 * dd:
+                predicted = True
                 for t in range(nc):
                     i = ii[t]
                     j = jj[t]
@@ -670,6 +680,33 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     fold = np.zeros(n)
     rhs = np.zeros(mm)
     rhsold = np.zeros(mm)
+    # stored slip: when px, py come in as the last solution q of a converged solve on the same
+    # contact set (and the predictor did not move them), start from that solve's last iterate
+    # x, whose slip s(x) = w + B x it kept (W[4] = B x): the first slip needs no FFT product
+    stored = False
+    if not predicted and W.shape[0] >= 6 and W.shape[1] >= n and state.shape[0] >= 7 \
+            and state[6] == 1 and state[5] == chk and state[2] == nc:
+        stored = True
+        for t in range(nc):
+            i = ii[t]
+            j = jj[t]
+            if px[i, j] != W[5, t] or py[i, j] != W[5, nc + t]:
+                stored = False
+                break
+        if stored:
+            for i in range(mx):
+                for j in range(my):
+                    sx[i, j] = wx[i, j]
+                    sy[i, j] = wy[i, j]
+            for t in range(nc):
+                i = ii[t]
+                j = jj[t]
+                px[i, j] = W[3, t]
+                py[i, j] = W[3, nc + t]
+                sx[i, j] += W[4, t]
+                sy[i, j] += W[4, nc + t]
+    if state.shape[0] >= 7:
+        state[6] = 0
     _project(px, py, g, inc, bounded)
     gmax = 0.0
     gsum = 0.0
@@ -685,7 +722,10 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     converged = False
     best = 1e300
     while True:
-        _slip_into(px, py, wx, wy, Bxx_hat, Bxy_hat, Byy_hat, cs, sx, sy, S)
+        if stored:
+            stored = False
+        else:
+            _slip_into(px, py, wx, wy, Bxx_hat, Bxy_hat, Byy_hat, cs, sx, sy, S)
         march(sx, sy, px, py, qx, qy, g, inc, bounded, dxx, dyy, alpha, adhesion)
         res = 0.0
         scl = gmax
@@ -726,6 +766,18 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             best = rel
         if rel <= tol or frel <= ftol:
             converged = True
+            if W.shape[0] >= 6 and W.shape[1] >= n and state.shape[0] >= 7:
+                # keep this iterate x, its B x and the accepted q for the next warm start
+                for t in range(nc):
+                    i = ii[t]
+                    j = jj[t]
+                    W[3, t] = px[i, j]
+                    W[3, nc + t] = py[i, j]
+                    W[4, t] = sx[i, j] - wx[i, j]
+                    W[4, nc + t] = sy[i, j] - wy[i, j]
+                    W[5, t] = q[t]
+                    W[5, nc + t] = q[nc + t]
+                state[6] = 1
             px[:, :] = qx
             py[:, :] = qy
             break
@@ -771,9 +823,11 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         for t in range(nc):
             i = ii[t]
             j = jj[t]
-            px[i, j] = x[t]
-            py[i, j] = x[nc + t]
-        _project_list(px, py, g, ii, jj, bounded)
+            if bounded:
+                px[i, j], py[i, j] = _clip(x[t], x[nc + t], g[i, j])
+            else:
+                px[i, j] = x[t]
+                py[i, j] = x[nc + t]
     state[0] = nhist
     state[1] = slot
     if state.shape[0] >= 4:
@@ -798,7 +852,7 @@ def _project_list(px, py, g, ii, jj, bounded):
     for t in range(ii.shape[0]):
         i = ii[t]
         j = jj[t]
-        _clip(px, py, i, j, g[i, j])
+        px[i, j], py[i, j] = _clip(px[i, j], py[i, j], g[i, j])
 
 
 @njit(cache=True, fastmath=True)
@@ -933,7 +987,7 @@ def new_workspace(mx, my, memory):
     Gram matrix, counters, and the last solves for the predictor)."""
     m = max(memory, 1)
     return (np.zeros((m, 2 * mx * my)), np.zeros((m, 2 * mx * my)), np.zeros((m, m)),
-            np.zeros(6, dtype=np.int64), np.zeros((3, 2 * mx * my)))
+            np.zeros(7, dtype=np.int64), np.zeros((6, 2 * mx * my)))
 
 
 @njit(cache=True)
