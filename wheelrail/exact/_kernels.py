@@ -520,6 +520,102 @@ def _slip_into(px, py, wx, wy, Bxx_hat, Bxy_hat, Byy_hat, scale, sx, sy, S):
 
 
 @njit(cache=True)
+def _nice(n):
+    """Smallest integer >= n of the form 2^a 3^b (a fast FFT length: pocketfft's radix-5
+    passes made 150 no faster than 160)."""
+    m = max(n, 1)
+    while True:
+        k = m
+        for f in (2, 3):
+            while k % f == 0:
+                k //= f
+        if k == 1:
+            return m
+        m += 1
+
+
+#: entries of Bnear (component, k index, l index relative to the self element) that identify
+#: the kernel tables of a cached box spectrum (they change with the element ratio and nu)
+_KEY_OFFSETS = ((0, 0, 0), (2, 0, 0), (1, 1, 1), (0, -1, 0), (2, 0, 3), (0, 5, -7))
+_NHDR = 16
+
+
+@njit(cache=True)
+def _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W):
+    """:func:`_box_spectra`, kept in the workspace rows ``W[6:]`` when they are large enough
+    (header: box, FFT size and six entries of ``Bnear``; recomputed when any differs)."""
+    K = My // 2 + 1
+    need = _NHDR + 2 * 3 * Mx * K
+    if W.shape[0] < 7 or (W.shape[0] - 6) * W.shape[1] < need:
+        return _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
+    flat = W[6:].reshape((W.shape[0] - 6) * W.shape[1])
+    hdr = np.empty(_NHDR)
+    hdr[:] = 0.0
+    hdr[0] = i0
+    hdr[1] = j0
+    hdr[2] = nbx
+    hdr[3] = nby
+    hdr[4] = Mx
+    hdr[5] = My
+    hdr[6] = 1.0
+    for t in range(len(_KEY_OFFSETS)):
+        c, dk, dl = _KEY_OFFSETS[t]
+        k = min(max(mx - 1 + dk, 0), 2 * mx - 2)
+        l = min(max(my - 1 + dl, 0), 2 * my - 2)
+        hdr[7 + t] = Bnear[c, k, l]
+    same = True
+    for t in range(_NHDR):
+        if flat[t] != hdr[t]:
+            same = False
+    data = flat[_NHDR:need].view(np.complex128).reshape((3, Mx, K))
+    if not same:
+        data[:, :, :] = _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
+        flat[:_NHDR] = hdr
+    return data
+
+
+@njit(cache=True)
+def _box_spectra(Bnear, mx, my, nbx, nby, Mx, My):
+    """Slip-kernel spectra (xx, xy, yy; shape (3, Mx, My // 2 + 1)) for tractions and slips on a
+    box of nbx x nby elements, circulant embedding of size Mx x My (>= 2 nbx - 1, 2 nby - 1):
+    the offsets |k| < nbx, |l| < nby of ``Bnear``, so the product is exact on the box."""
+    Kb = np.zeros((3, Mx, My))
+    for c in range(3):
+        for k in range(-(nbx - 1), nbx):
+            ik = k % Mx
+            for l in range(-(nby - 1), nby):
+                Kb[c, ik, l % My] = Bnear[c, k + mx - 1, l + my - 1]
+    return np.fft.rfftn(Kb, axes=(1, 2))
+
+
+@njit(cache=True)
+def _slip_box(px, py, wx, wy, Kb, i0, j0, nbx, nby, My, scale, sx, sy):
+    """``s = w + scale B p`` on the box of rows i0..i0+nbx-1, columns j0..j0+nby-1 (all
+    tractions outside it are zero), with the box spectra ``Kb`` of :func:`_box_spectra`:
+    one batched forward and one batched inverse real FFT of the box's padded size."""
+    Mx = Kb.shape[1]
+    P = np.empty((2, nbx, nby))
+    for i in range(nbx):
+        for j in range(nby):
+            P[0, i, j] = px[i0 + i, j0 + j]
+            P[1, i, j] = py[i0 + i, j0 + j]
+    H = np.fft.fft(np.fft.rfft(P, My, 2), Mx, 1)
+    K = H.shape[2]
+    for i in range(Mx):
+        for k in range(K):
+            a = H[0, i, k]
+            b = H[1, i, k]
+            c = Kb[1, i, k]
+            H[0, i, k] = Kb[0, i, k] * a + c * b
+            H[1, i, k] = c * a + Kb[2, i, k] * b
+    u = np.fft.irfft(np.fft.ifft(H, None, 1)[:, :nbx], My, 2)
+    for i in range(nbx):
+        for j in range(nby):
+            sx[i0 + i, j0 + j] = u[0, i, j] * scale + wx[i0 + i, j0 + j]
+            sy[i0 + i, j0 + j] = u[1, i, j] * scale + wy[i0 + i, j0 + j]
+
+
+@njit(cache=True)
 def _contact_list(inc):
     """Row and column indices of the contact elements and a checksum of the set (warm-start
     guard)."""
@@ -592,8 +688,14 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     checksum, number of stored solves, their contact-set checksum, stored-slip flag), ``W``
     (6, >= 2 x contact elements) the rigid slip of the last two solves, the solution of the one
     before the last, and of the last converged solve its last iterate ``x``, the product
-    ``B x`` and the accepted tractions ``q = march(x)``. (Workspaces of 6 counters and 3 rows
-    work without the stored slip.) A warm start keeps the pairs of the previous solve -- they describe the same
+    ``B x`` and the accepted tractions ``q = march(x)``; rows ``W[6:]`` cache the slip-kernel
+    spectra of the contact elements' bounding box (:func:`_box_spectra_cached`). (Smaller
+    workspaces -- 6 counters, 3 or 6 rows -- work without the stored slip or the cache.)
+
+    The FFT products run on the bounding box of the contact elements, zero-padded to a fast
+    length >= 2 n - 1 (72 x 72 instead of 80 x 80 for the 36 x 36 contact box of a 40 x 40 grid
+    with margin 0.1), exact there because the tractions vanish outside the contact; when that
+    saves less than 10 % of the grid's doubled size the kernel spectra passed in are used. A warm start keeps the pairs of the previous solve -- they describe the same
     operator when only the creepages changed (same contact set) -- so a slowly varying problem
     converges in a few iterations. The history is cleared when the contact set differs or the
     residual grows tenfold.
@@ -619,8 +721,30 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     n = 2 * nc
     qx = np.zeros((mx, my))
     qy = np.zeros((mx, my))
-    sx = np.empty((mx, my))
-    sy = np.empty((mx, my))
+    sx = wx.copy()
+    sy = wy.copy()
+    # FFT products on the contact elements' bounding box (exact there: the tractions vanish
+    # outside the contact, the slip outside it is not used), padded to a fast length
+    i0 = mx
+    i1 = -1
+    j0 = my
+    j1 = -1
+    for t in range(nc):
+        i0 = min(i0, ii[t])
+        i1 = max(i1, ii[t])
+        j0 = min(j0, jj[t])
+        j1 = max(j1, jj[t])
+    nbx = max(i1 - i0 + 1, 1)
+    nby = max(j1 - j0 + 1, 1)
+    i0 = min(i0, mx - 1)
+    j0 = min(j0, my - 1)
+    Mxb = _nice(2 * nbx - 1)
+    Myb = _nice(2 * nby - 1)
+    usebox = Mxb * Myb < 0.9 * (4 * mx * my)
+    if usebox:
+        Kb = _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mxb, Myb, W)
+    else:
+        Kb = np.empty((3, 1, 1), dtype=np.complex128)
     S = np.empty((2, Bxx_hat.shape[0], Bxx_hat.shape[1]), dtype=np.complex128)
     adhesion = np.zeros((mx, my), dtype=np.bool_)
     m = max(memory, 0)
@@ -724,6 +848,8 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     while True:
         if stored:
             stored = False
+        elif usebox:
+            _slip_box(px, py, wx, wy, Kb, i0, j0, nbx, nby, Myb, cs, sx, sy)
         else:
             _slip_into(px, py, wx, wy, Bxx_hat, Bxy_hat, Byy_hat, cs, sx, sy, S)
         march(sx, sy, px, py, qx, qy, g, inc, bounded, dxx, dyy, alpha, adhesion)
@@ -984,10 +1110,11 @@ def solve_hertz_nb(a, b, fn, xi, eta, phi, mu, G, nu, margin, Bnear, An_hat, Bxx
 @njit(cache=True)
 def new_workspace(mx, my, memory):
     """Workspace ``(DX, DF, Mt, state, W)`` for :func:`tang_steady_ws` (Anderson pairs, their
-    Gram matrix, counters, and the last solves for the predictor)."""
+    Gram matrix, counters, the last solves for the predictor and the stored slip, the cached
+    box spectra)."""
     m = max(memory, 1)
     return (np.zeros((m, 2 * mx * my)), np.zeros((m, 2 * mx * my)), np.zeros((m, m)),
-            np.zeros(7, dtype=np.int64), np.zeros((6, 2 * mx * my)))
+            np.zeros(7, dtype=np.int64), np.zeros((6 + 7, 2 * mx * my)))
 
 
 @njit(cache=True)
