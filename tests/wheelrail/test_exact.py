@@ -316,6 +316,66 @@ def test_warm_start_same_solution_fewer_iterations():
     assert 0.0 < cold.slip_fraction < 1.0
 
 
+def test_warm_start_kept_slip_is_the_exact_slip_and_box_products_are_exact(solver):
+    """The workspace keeps, of a converged solve, its last iterate x with B x: a warm start from
+    the returned tractions then begins at x with the slip w + B x, no FFT product. Checked
+    against an independent evaluation (``steady_slip`` on the full doubled grid, then one
+    ``march``): the first marched tractions of the warm start (maxit 0, accepted by tol = inf)
+    equal march(x) with the exact slip for the new creepages; after a change of G (other
+    kernel scale, same contact set) the stale slip is not used (march of the passed tractions).
+    The slip of the iteration itself comes from FFT products on the contact's bounding box
+    (72 x 72 here instead of 80 x 80): the same 1e-10 solution as a solve with the grid's own
+    transforms (workspace without the box cache: ``W`` of 6 rows)."""
+    a, b, fn, mu, m = 6e-3, 4e-3, 60e3, 0.3, 40
+    g = Grid.around_ellipse(a, b, m, m, margin=0.1)
+    X, Y = g.mesh()
+    Bnear, _, Bxx, Bxy, Byy = solver.kernels(g)
+    kern = _kernels.kernel_tables(m, m, (b * m) / (a * m), NU)
+    pn = np.zeros((m, m)); px = np.zeros((m, m)); py = np.zeros((m, m))
+    ws = _kernels.new_workspace(m, m, 20)
+    args = (mu, G, NU, 0.1, *kern)
+    out = _kernels.solve_hertz_nb(a, b, fn, 1e-3, 0.0, 0.0, *args, pn, px, py, *ws, True, 1e-6,
+                                  500, 3.0, 20, 1.0 / 6.0)
+    assert out[5] and ws[3][6] == 1
+    c = pn > 0
+    ii, jj = np.nonzero(c)
+    nc = ii.size
+    x = np.zeros((2, m, m))
+    x[0][ii, jj] = ws[4][3, :nc]
+    x[1][ii, jj] = ws[4][3, nc:2 * nc]
+    pad = np.zeros((2 * m, 2 * m))
+
+    def first_march(px0, py0, xi, Gm):
+        wx = np.ascontiguousarray(0 * X + xi)
+        wy = np.ascontiguousarray(0 * X)
+        sx, sy = _kernels.steady_slip(px0, py0, wx, wy, Bxx, Bxy, Byy, 1 / Gm, pad)
+        qx = np.zeros((m, m)); qy = np.zeros((m, m)); ad = np.zeros((m, m), bool)
+        _kernels.march(sx, sy, px0, py0, qx, qy, mu * pn, c, True, Bnear[0, m - 1, m - 1] / Gm,
+                       Bnear[2, m - 1, m - 1] / Gm, 3.0, ad)
+        return qx, qy
+
+    for Gm, start in ((G, x), (0.9 * G, np.array([px, py]))):
+        ws1 = tuple(w.copy() for w in ws)
+        qx, qy = px.copy(), py.copy()
+        r = _kernels.solve_hertz_nb(a, b, fn, 1.01e-3, 0.0, 0.0, mu, Gm, NU, 0.1, *kern, pn,
+                                    qx, qy, *ws1, False, math.inf, 0, 3.0, 20, 1.0 / 6.0)
+        assert r[5] and r[3] == 0
+        ex, ey = first_march(start[0].copy(), start[1].copy(), 1.01e-3, Gm)
+        scale = mu * pn.max()
+        assert np.abs(qx - ex).max() <= 1e-12 * scale and np.abs(qy - ey).max() <= 1e-12 * scale
+    # box products against the grid's own transforms, both solved to 1e-10
+    res = []
+    for rows in (13, 6):
+        wsb = _kernels.new_workspace(m, m, 20)
+        wsb = wsb[:4] + (np.zeros((rows, 2 * m * m)),)
+        p2 = np.zeros((m, m)); q2 = np.zeros((m, m))
+        res.append(_kernels.solve_hertz_nb(a, b, fn, 1e-3, 5e-4, 1.0, *args, pn, p2, q2, *wsb,
+                                           False, 1e-10, 2000, 3.0, 20, 1.0 / 6.0))
+        assert res[-1][5]
+    for k in range(3):
+        assert res[0][k] == pytest.approx(res[1][k], rel=1e-9, abs=1e-9 * mu * fn)
+
+
 def test_numba_entry_matches_api(solver):
     a, b, fn, xi, eta, phi, mu = 6e-3, 4e-3, 60e3, 1e-3, -5e-4, 0.8, 0.3
     mx = my = 20

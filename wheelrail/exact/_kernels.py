@@ -538,14 +538,31 @@ def _nice(n):
 #: the kernel tables of a cached box spectrum (they change with the element ratio and nu)
 _KEY_OFFSETS = ((0, 0, 0), (2, 0, 0), (1, 1, 1), (0, -1, 0), (2, 0, 3), (0, 5, -7))
 _NHDR = 16
+#: the stored slip's kernel key (six Bnear entries and the scale cs) sits in W[6, _NHDR:_NHDR+7]
+_NKEY = 8
+
+
+@njit(cache=True)
+def _kernel_key(Bnear, cs, mx, my):
+    """Six entries of ``Bnear`` and the compliance scale ``cs``: they identify the kernel (element
+    ratio, nu, G) for which a stored slip ``B x`` or a cached spectrum was computed."""
+    key = np.zeros(_NKEY)
+    for t in range(len(_KEY_OFFSETS)):
+        c, dk, dl = _KEY_OFFSETS[t]
+        k = min(max(mx - 1 + dk, 0), 2 * mx - 2)
+        l = min(max(my - 1 + dl, 0), 2 * my - 2)
+        key[t] = Bnear[c, k, l]
+    key[6] = cs
+    return key
 
 
 @njit(cache=True)
 def _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W):
     """:func:`_box_spectra`, kept in the workspace rows ``W[6:]`` when they are large enough
-    (header: box, FFT size and six entries of ``Bnear``; recomputed when any differs)."""
+    (header: box, FFT size and :func:`_kernel_key`; recomputed when any differs)."""
     K = My // 2 + 1
-    need = _NHDR + 2 * 3 * Mx * K
+    off = _NHDR + _NKEY
+    need = off + 2 * 3 * Mx * K
     if W.shape[0] < 7 or (W.shape[0] - 6) * W.shape[1] < need:
         return _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
     flat = W[6:].reshape((W.shape[0] - 6) * W.shape[1])
@@ -558,16 +575,12 @@ def _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W):
     hdr[4] = Mx
     hdr[5] = My
     hdr[6] = 1.0
-    for t in range(len(_KEY_OFFSETS)):
-        c, dk, dl = _KEY_OFFSETS[t]
-        k = min(max(mx - 1 + dk, 0), 2 * mx - 2)
-        l = min(max(my - 1 + dl, 0), 2 * my - 2)
-        hdr[7 + t] = Bnear[c, k, l]
+    hdr[7:7 + _NKEY] = _kernel_key(Bnear, 1.0, mx, my)
     same = True
     for t in range(_NHDR):
         if flat[t] != hdr[t]:
             same = False
-    data = flat[_NHDR:need].view(np.complex128).reshape((3, Mx, K))
+    data = flat[off:need].view(np.complex128).reshape((3, Mx, K))
     if not same:
         data[:, :, :] = _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
         flat[:_NHDR] = hdr
@@ -808,9 +821,14 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     # contact set (and the predictor did not move them), start from that solve's last iterate
     # x, whose slip s(x) = w + B x it kept (W[4] = B x): the first slip needs no FFT product
     stored = False
-    if not predicted and W.shape[0] >= 6 and W.shape[1] >= n and state.shape[0] >= 7 \
+    haskey = W.shape[0] >= 7 and W.shape[1] >= _NHDR + _NKEY
+    key = _kernel_key(Bnear, cs, mx, my)
+    if not predicted and haskey and W.shape[1] >= n and state.shape[0] >= 7 \
             and state[6] == 1 and state[5] == chk and state[2] == nc:
         stored = True
+        for t in range(_NKEY):
+            if W[6, _NHDR + t] != key[t]:
+                stored = False
         for t in range(nc):
             i = ii[t]
             j = jj[t]
@@ -892,7 +910,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             best = rel
         if rel <= tol or frel <= ftol:
             converged = True
-            if W.shape[0] >= 6 and W.shape[1] >= n and state.shape[0] >= 7:
+            if haskey and W.shape[1] >= n and state.shape[0] >= 7:
                 # keep this iterate x, its B x and the accepted q for the next warm start
                 for t in range(nc):
                     i = ii[t]
@@ -903,6 +921,8 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                     W[4, nc + t] = sy[i, j] - wy[i, j]
                     W[5, t] = q[t]
                     W[5, nc + t] = q[nc + t]
+                for t in range(_NKEY):
+                    W[6, _NHDR + t] = key[t]
                 state[6] = 1
             px[:, :] = qx
             py[:, :] = qy
