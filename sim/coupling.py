@@ -97,6 +97,7 @@ try:  # the exact solver's kernel comes later from another package member
     from wheelrail.exact._kernels import exact_totals as _exact_totals  # type: ignore
     from wheelrail.exact._kernels import exact_totals_ws as _exact_totals_ws  # type: ignore
     from wheelrail.exact._kernels import TOTALS_MEMORY as _XMEM  # type: ignore
+    from wheelrail.exact._kernels import workspace_shape as _xshape  # type: ignore
     HAVE_EXACT = True
 except Exception:  # pragma: no cover - depends on the working tree
     HAVE_EXACT = False
@@ -110,6 +111,10 @@ except Exception:  # pragma: no cover - depends on the working tree
                          state, W):
         return 0.0, 0.0, 0.0
     _XMEM = 1
+
+    @njit(cache=True)
+    def _xshape(mx, my, memory):
+        return 1, 1, 1, 1
 
 METHODS = {"none": 0, "linear": 1, "fastsim": 2, "fastsim-elliptic": 3, "exact": 4}
 #: normal-contact models ([run] contact): Hertz on the table's curvatures, or a non-Hertzian
@@ -156,17 +161,18 @@ XWS_SLOTS = MAX_WS * 2 * 3
 
 @njit(cache=True)
 def xws_len(mx, my):
-    """Doubles of one contact's exact-solver workspace: pn, px, py (mx my each), the Anderson
-    pairs DX, DF (memory x 2 mx my each), their Gram matrix, the predictor's W (3 x 2 mx my)
-    and the 6 int64 counters (wheelrail.exact._kernels.new_workspace)."""
-    n = mx * my
-    return 3 * n + 2 * _XMEM * 2 * n + _XMEM * _XMEM + 6 * n + 6
+    """Doubles of one contact's exact-solver workspace: pn, px, py (mx my each) and the
+    solver's workspace laid out as wheelrail.exact._kernels.workspace_shape says (Anderson
+    pairs, Gram matrix, counters as int64, predictor/slip/spectra rows W)."""
+    m, n2, wrows, nstate = _xshape(mx, my, _XMEM)
+    return 3 * mx * my + 2 * m * n2 + m * m + wrows * n2 + nstate
 
 
 @njit(cache=True)
 def _xws(ud, slot, mx, my):
     """Views ``(pn, px, py, DX, DF, Mt, state, W)`` of contact slot ``slot``'s workspace."""
     n = mx * my
+    m, n2, wrows, nstate = _xshape(mx, my, _XMEM)
     o = int(ud[H_OFF_XWS]) + slot * xws_len(mx, my)
     pn = ud[o:o + n].reshape((mx, my))
     o += n
@@ -174,15 +180,15 @@ def _xws(ud, slot, mx, my):
     o += n
     py = ud[o:o + n].reshape((mx, my))
     o += n
-    DX = ud[o:o + _XMEM * 2 * n].reshape((_XMEM, 2 * n))
-    o += _XMEM * 2 * n
-    DF = ud[o:o + _XMEM * 2 * n].reshape((_XMEM, 2 * n))
-    o += _XMEM * 2 * n
-    Mt = ud[o:o + _XMEM * _XMEM].reshape((_XMEM, _XMEM))
-    o += _XMEM * _XMEM
-    W = ud[o:o + 6 * n].reshape((3, 2 * n))
-    o += 6 * n
-    state = ud[o:o + 6].view(np.int64)
+    DX = ud[o:o + m * n2].reshape((m, n2))
+    o += m * n2
+    DF = ud[o:o + m * n2].reshape((m, n2))
+    o += m * n2
+    Mt = ud[o:o + m * m].reshape((m, m))
+    o += m * m
+    W = ud[o:o + wrows * n2].reshape((wrows, n2))
+    o += wrows * n2
+    state = ud[o:o + nstate].view(np.int64)
     return pn, px, py, DX, DF, Mt, state, W
 
 

@@ -469,14 +469,16 @@ def march(sx, sy, px, py, qx, qy, g, inc, bounded, dxx, dyy, alpha, adhesion):
     return nadh
 
 
-@njit(cache=True, inline="always")
-def _clip(px, py, i, j, gg):
-    """Scale element (i, j)'s traction back onto the bound |p| <= gg."""
-    a2 = px[i, j] * px[i, j] + py[i, j] * py[i, j]
+@njit(cache=True)
+def _clip(a, b, gg):
+    """The traction (a, b) scaled back onto the bound |p| <= gg. Scalars in and out: a helper
+    taking the traction arrays costs reference counting per call (~25 ns, 20 % of an
+    iteration at 40 x 40 when called per element)."""
+    a2 = a * a + b * b
     if a2 > gg * gg:
         f = gg / math.sqrt(a2) if a2 > 0.0 else 0.0
-        px[i, j] *= f
-        py[i, j] *= f
+        return a * f, b * f
+    return a, b
 
 
 @njit(cache=True)
@@ -488,7 +490,7 @@ def _project(px, py, g, inc, bounded):
                 px[i, j] = 0.0
                 py[i, j] = 0.0
             elif bounded:
-                _clip(px, py, i, j, g[i, j])
+                px[i, j], py[i, j] = _clip(px[i, j], py[i, j], g[i, j])
 
 
 @njit(cache=True)
@@ -515,6 +517,115 @@ def _slip_into(px, py, wx, wy, Bxx_hat, Bxy_hat, Byy_hat, scale, sx, sy, S):
         for j in range(my):
             sx[i, j] = u[0, i, j] * scale + wx[i, j]
             sy[i, j] = u[1, i, j] * scale + wy[i, j]
+
+
+@njit(cache=True)
+def _nice(n):
+    """Smallest integer >= n of the form 2^a 3^b (a fast FFT length: pocketfft's radix-5
+    passes made 150 no faster than 160)."""
+    m = max(n, 1)
+    while True:
+        k = m
+        for f in (2, 3):
+            while k % f == 0:
+                k //= f
+        if k == 1:
+            return m
+        m += 1
+
+
+#: entries of Bnear (component, k index, l index relative to the self element) that identify
+#: the kernel tables of a cached box spectrum (they change with the element ratio and nu)
+_KEY_OFFSETS = ((0, 0, 0), (2, 0, 0), (1, 1, 1), (0, -1, 0), (2, 0, 3), (0, 5, -7))
+_NHDR = 16
+#: the stored slip's kernel key (six Bnear entries and the scale cs) sits in W[6, _NHDR:_NHDR+7]
+_NKEY = 8
+
+
+@njit(cache=True)
+def _kernel_key(Bnear, cs, mx, my):
+    """Six entries of ``Bnear`` and the compliance scale ``cs``: they identify the kernel (element
+    ratio, nu, G) for which a stored slip ``B x`` or a cached spectrum was computed."""
+    key = np.zeros(_NKEY)
+    for t in range(len(_KEY_OFFSETS)):
+        c, dk, dl = _KEY_OFFSETS[t]
+        k = min(max(mx - 1 + dk, 0), 2 * mx - 2)
+        l = min(max(my - 1 + dl, 0), 2 * my - 2)
+        key[t] = Bnear[c, k, l]
+    key[6] = cs
+    return key
+
+
+@njit(cache=True)
+def _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W):
+    """:func:`_box_spectra`, kept in the workspace rows ``W[6:]`` when they are large enough
+    (header: box, FFT size and :func:`_kernel_key`; recomputed when any differs)."""
+    K = My // 2 + 1
+    off = _NHDR + _NKEY
+    need = off + 2 * 3 * Mx * K
+    if W.shape[0] < 7 or (W.shape[0] - 6) * W.shape[1] < need:
+        return _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
+    flat = W[6:].reshape((W.shape[0] - 6) * W.shape[1])
+    hdr = np.empty(_NHDR)
+    hdr[:] = 0.0
+    hdr[0] = i0
+    hdr[1] = j0
+    hdr[2] = nbx
+    hdr[3] = nby
+    hdr[4] = Mx
+    hdr[5] = My
+    hdr[6] = 1.0
+    hdr[7:7 + _NKEY] = _kernel_key(Bnear, 1.0, mx, my)
+    same = True
+    for t in range(_NHDR):
+        if flat[t] != hdr[t]:
+            same = False
+    data = flat[off:need].view(np.complex128).reshape((3, Mx, K))
+    if not same:
+        data[:, :, :] = _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
+        flat[:_NHDR] = hdr
+    return data
+
+
+@njit(cache=True)
+def _box_spectra(Bnear, mx, my, nbx, nby, Mx, My):
+    """Slip-kernel spectra (xx, xy, yy; shape (3, Mx, My // 2 + 1)) for tractions and slips on a
+    box of nbx x nby elements, circulant embedding of size Mx x My (>= 2 nbx - 1, 2 nby - 1):
+    the offsets |k| < nbx, |l| < nby of ``Bnear``, so the product is exact on the box."""
+    Kb = np.zeros((3, Mx, My))
+    for c in range(3):
+        for k in range(-(nbx - 1), nbx):
+            ik = k % Mx
+            for l in range(-(nby - 1), nby):
+                Kb[c, ik, l % My] = Bnear[c, k + mx - 1, l + my - 1]
+    return np.fft.rfftn(Kb, axes=(1, 2))
+
+
+@njit(cache=True)
+def _slip_box(px, py, wx, wy, Kb, i0, j0, nbx, nby, My, scale, sx, sy):
+    """``s = w + scale B p`` on the box of rows i0..i0+nbx-1, columns j0..j0+nby-1 (all
+    tractions outside it are zero), with the box spectra ``Kb`` of :func:`_box_spectra`:
+    one batched forward and one batched inverse real FFT of the box's padded size."""
+    Mx = Kb.shape[1]
+    P = np.empty((2, nbx, nby))
+    for i in range(nbx):
+        for j in range(nby):
+            P[0, i, j] = px[i0 + i, j0 + j]
+            P[1, i, j] = py[i0 + i, j0 + j]
+    H = np.fft.fft(np.fft.rfft(P, My, 2), Mx, 1)
+    K = H.shape[2]
+    for i in range(Mx):
+        for k in range(K):
+            a = H[0, i, k]
+            b = H[1, i, k]
+            c = Kb[1, i, k]
+            H[0, i, k] = Kb[0, i, k] * a + c * b
+            H[1, i, k] = c * a + Kb[2, i, k] * b
+    u = np.fft.irfft(np.fft.ifft(H, None, 1)[:, :nbx], My, 2)
+    for i in range(nbx):
+        for j in range(nby):
+            sx[i0 + i, j0 + j] = u[0, i, j] * scale + wx[i0 + i, j0 + j]
+            sy[i0 + i, j0 + j] = u[1, i, j] * scale + wy[i0 + i, j0 + j]
 
 
 @njit(cache=True)
@@ -587,9 +698,17 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     Workspace (kept between calls for warm starts): ``DX`` holds the ``dq`` and ``DF`` the
     ``df`` of the stored pairs (memory, >= 2 x contact elements), ``Mt`` (memory, memory) their
     Gram matrix, ``state`` = (number of stored pairs, next slot, contact-set size, contact-set
-    checksum, number of stored solves, their contact-set checksum), ``W`` (3, >= 2 x contact
-    elements) the rigid slip of the last two solves and the solution of the one before the
-    last. A warm start keeps the pairs of the previous solve -- they describe the same
+    checksum, number of stored solves, their contact-set checksum, stored-slip flag), ``W``
+    (6, >= 2 x contact elements) the rigid slip of the last two solves, the solution of the one
+    before the last, and of the last converged solve its last iterate ``x``, the product
+    ``B x`` and the accepted tractions ``q = march(x)``; rows ``W[6:]`` cache the slip-kernel
+    spectra of the contact elements' bounding box (:func:`_box_spectra_cached`). (Smaller
+    workspaces -- 6 counters, 3 or 6 rows -- work without the stored slip or the cache.)
+
+    The FFT products run on the bounding box of the contact elements, zero-padded to a fast
+    length >= 2 n - 1 (72 x 72 instead of 80 x 80 for the 36 x 36 contact box of a 40 x 40 grid
+    with margin 0.1), exact there because the tractions vanish outside the contact; when that
+    saves less than 10 % of the grid's doubled size the kernel spectra passed in are used. A warm start keeps the pairs of the previous solve -- they describe the same
     operator when only the creepages changed (same contact set) -- so a slowly varying problem
     converges in a few iterations. The history is cleared when the contact set differs or the
     residual grows tenfold.
@@ -600,6 +719,10 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     ``w - w1 = lam (w1 - w0) + r``; if the change continues the last one (``|r| <= 0.1 |w - w1|``,
     ``0 < lam <= 2``) the iteration starts from ``p1 + lam (p1 - p0)``, projected onto the
     bound, instead of ``p1``: first-order extrapolation along the path of the creepages.
+    Otherwise, when ``px, py`` come in as the last converged solution ``q``, the iteration
+    starts from that solve's last iterate ``x`` instead (as close to the solution: the stopping
+    test bounds ``|q - x|``), whose slip for the new creepages is ``w + B x`` without an FFT
+    product: a warm start saves one slip evaluation.
 
     Returns ``(iterations, residual, converged, adhesion)``.
     """
@@ -611,8 +734,30 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     n = 2 * nc
     qx = np.zeros((mx, my))
     qy = np.zeros((mx, my))
-    sx = np.empty((mx, my))
-    sy = np.empty((mx, my))
+    sx = wx.copy()
+    sy = wy.copy()
+    # FFT products on the contact elements' bounding box (exact there: the tractions vanish
+    # outside the contact, the slip outside it is not used), padded to a fast length
+    i0 = mx
+    i1 = -1
+    j0 = my
+    j1 = -1
+    for t in range(nc):
+        i0 = min(i0, ii[t])
+        i1 = max(i1, ii[t])
+        j0 = min(j0, jj[t])
+        j1 = max(j1, jj[t])
+    nbx = max(i1 - i0 + 1, 1)
+    nby = max(j1 - j0 + 1, 1)
+    i0 = min(i0, mx - 1)
+    j0 = min(j0, my - 1)
+    Mxb = _nice(2 * nbx - 1)
+    Myb = _nice(2 * nby - 1)
+    usebox = Mxb * Myb < 0.9 * (4 * mx * my)
+    if usebox:
+        Kb = _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mxb, Myb, W)
+    else:
+        Kb = np.empty((3, 1, 1), dtype=np.complex128)
     S = np.empty((2, Bxx_hat.shape[0], Bxx_hat.shape[1]), dtype=np.complex128)
     adhesion = np.zeros((mx, my), dtype=np.bool_)
     m = max(memory, 0)
@@ -641,6 +786,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         p1[t] = px[i, j]
         p1[nc + t] = py[i, j]
     nsol = 0
+    predicted = False
     if W.shape[0] >= 3 and W.shape[1] >= n and state.shape[0] >= 6 and state[5] == chk \
             and state[2] == nc:
         nsol = state[4]
@@ -658,6 +804,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             lam = dn / do
             r2 = dd - lam * dn          # |w - w1 - lam (w1 - w0)|^2
             if 0.0 < lam <= 2.0 and r2 <= 0.01 * dd:
+                predicted = True
                 for t in range(nc):
                     i = ii[t]
                     j = jj[t]
@@ -670,6 +817,38 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     fold = np.zeros(n)
     rhs = np.zeros(mm)
     rhsold = np.zeros(mm)
+    # stored slip: when px, py come in as the last solution q of a converged solve on the same
+    # contact set (and the predictor did not move them), start from that solve's last iterate
+    # x, whose slip s(x) = w + B x it kept (W[4] = B x): the first slip needs no FFT product
+    stored = False
+    haskey = W.shape[0] >= 7 and W.shape[1] >= _NHDR + _NKEY
+    key = _kernel_key(Bnear, cs, mx, my)
+    if not predicted and haskey and W.shape[1] >= n and state.shape[0] >= 7 \
+            and state[6] == 1 and state[5] == chk and state[2] == nc:
+        stored = True
+        for t in range(_NKEY):
+            if W[6, _NHDR + t] != key[t]:
+                stored = False
+        for t in range(nc):
+            i = ii[t]
+            j = jj[t]
+            if px[i, j] != W[5, t] or py[i, j] != W[5, nc + t]:
+                stored = False
+                break
+        if stored:
+            for i in range(mx):
+                for j in range(my):
+                    sx[i, j] = wx[i, j]
+                    sy[i, j] = wy[i, j]
+            for t in range(nc):
+                i = ii[t]
+                j = jj[t]
+                px[i, j] = W[3, t]
+                py[i, j] = W[3, nc + t]
+                sx[i, j] += W[4, t]
+                sy[i, j] += W[4, nc + t]
+    if state.shape[0] >= 7:
+        state[6] = 0
     _project(px, py, g, inc, bounded)
     gmax = 0.0
     gsum = 0.0
@@ -685,7 +864,12 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     converged = False
     best = 1e300
     while True:
-        _slip_into(px, py, wx, wy, Bxx_hat, Bxy_hat, Byy_hat, cs, sx, sy, S)
+        if stored:
+            stored = False
+        elif usebox:
+            _slip_box(px, py, wx, wy, Kb, i0, j0, nbx, nby, Myb, cs, sx, sy)
+        else:
+            _slip_into(px, py, wx, wy, Bxx_hat, Bxy_hat, Byy_hat, cs, sx, sy, S)
         march(sx, sy, px, py, qx, qy, g, inc, bounded, dxx, dyy, alpha, adhesion)
         res = 0.0
         scl = gmax
@@ -726,6 +910,20 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             best = rel
         if rel <= tol or frel <= ftol:
             converged = True
+            if haskey and W.shape[1] >= n and state.shape[0] >= 7:
+                # keep this iterate x, its B x and the accepted q for the next warm start
+                for t in range(nc):
+                    i = ii[t]
+                    j = jj[t]
+                    W[3, t] = px[i, j]
+                    W[3, nc + t] = py[i, j]
+                    W[4, t] = sx[i, j] - wx[i, j]
+                    W[4, nc + t] = sy[i, j] - wy[i, j]
+                    W[5, t] = q[t]
+                    W[5, nc + t] = q[nc + t]
+                for t in range(_NKEY):
+                    W[6, _NHDR + t] = key[t]
+                state[6] = 1
             px[:, :] = qx
             py[:, :] = qy
             break
@@ -771,9 +969,11 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         for t in range(nc):
             i = ii[t]
             j = jj[t]
-            px[i, j] = x[t]
-            py[i, j] = x[nc + t]
-        _project_list(px, py, g, ii, jj, bounded)
+            if bounded:
+                px[i, j], py[i, j] = _clip(x[t], x[nc + t], g[i, j])
+            else:
+                px[i, j] = x[t]
+                py[i, j] = x[nc + t]
     state[0] = nhist
     state[1] = slot
     if state.shape[0] >= 4:
@@ -798,7 +998,7 @@ def _project_list(px, py, g, ii, jj, bounded):
     for t in range(ii.shape[0]):
         i = ii[t]
         j = jj[t]
-        _clip(px, py, i, j, g[i, j])
+        px[i, j], py[i, j] = _clip(px[i, j], py[i, j], g[i, j])
 
 
 @njit(cache=True, fastmath=True)
@@ -927,13 +1127,27 @@ def solve_hertz_nb(a, b, fn, xi, eta, phi, mu, G, nu, margin, Bnear, An_hat, Bxx
     return fx * dA, fy * dA, mz * dA, it, res, conv and ok
 
 
+#: workspace sizes (:func:`workspace_shape`): int64 counters, rows of ``W``
+WS_STATE = 7
+WS_WROWS = 6 + 7
+
+
+@njit(cache=True)
+def workspace_shape(mx, my, memory):
+    """``(m, n, wrows, nstate)``: :func:`new_workspace`'s arrays are DX, DF (m, n), Mt (m, m),
+    state (nstate,) int64 and W (wrows, n), n = 2 mx my (callers that keep the workspace in
+    their own memory, e.g. the simulation's userdata, lay it out from this)."""
+    return max(memory, 1), 2 * mx * my, WS_WROWS, WS_STATE
+
+
 @njit(cache=True)
 def new_workspace(mx, my, memory):
     """Workspace ``(DX, DF, Mt, state, W)`` for :func:`tang_steady_ws` (Anderson pairs, their
-    Gram matrix, counters, and the last solves for the predictor)."""
-    m = max(memory, 1)
-    return (np.zeros((m, 2 * mx * my)), np.zeros((m, 2 * mx * my)), np.zeros((m, m)),
-            np.zeros(6, dtype=np.int64), np.zeros((3, 2 * mx * my)))
+    Gram matrix, counters, the last solves for the predictor and the stored slip, the cached
+    box spectra)."""
+    m, n, wrows, nstate = workspace_shape(mx, my, memory)
+    return (np.zeros((m, n)), np.zeros((m, n)), np.zeros((m, m)),
+            np.zeros(nstate, dtype=np.int64), np.zeros((wrows, n)))
 
 
 @njit(cache=True)
