@@ -835,6 +835,11 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             if px[i, j] != W[5, t] or py[i, j] != W[5, nc + t]:
                 stored = False
                 break
+            # x must lie within this call's bound (a changed pressure would clip it below and
+            # the kept slip B x would no longer be the slip of the tractions marched from)
+            if bounded and W[3, t] * W[3, t] + W[3, nc + t] * W[3, nc + t] > g[i, j] * g[i, j]:
+                stored = False
+                break
         if stored:
             for i in range(mx):
                 for j in range(my):
