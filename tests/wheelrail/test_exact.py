@@ -345,22 +345,30 @@ def test_warm_start_kept_slip_is_the_exact_slip_and_box_products_are_exact(solve
     x[1][ii, jj] = ws[4][3, nc:2 * nc]
     pad = np.zeros((2 * m, 2 * m))
 
-    def first_march(px0, py0, xi, Gm):
+    def first_march(px0, py0, xi, Gm, pn_):
         wx = np.ascontiguousarray(0 * X + xi)
         wy = np.ascontiguousarray(0 * X)
+        # the solver projects its start onto this call's bound first
+        gb = mu * pn_
+        f = np.minimum(1.0, gb / np.maximum(np.hypot(px0, py0), 1e-300))
+        px0, py0 = px0 * f, py0 * f
         sx, sy = _kernels.steady_slip(px0, py0, wx, wy, Bxx, Bxy, Byy, 1 / Gm, pad)
         qx = np.zeros((m, m)); qy = np.zeros((m, m)); ad = np.zeros((m, m), bool)
-        _kernels.march(sx, sy, px0, py0, qx, qy, mu * pn, c, True, Bnear[0, m - 1, m - 1] / Gm,
+        _kernels.march(sx, sy, px0, py0, qx, qy, gb, c, True, Bnear[0, m - 1, m - 1] / Gm,
                        Bnear[2, m - 1, m - 1] / Gm, 3.0, ad)
         return qx, qy
 
-    for Gm, start in ((G, x), (0.9 * G, np.array([px, py]))):
+    # kept slip used; stale after a change of G; stale after a lower pressure (the kept iterate
+    # lies outside the new bound and would be clipped: the passed tractions are marched)
+    for Gm, start, ps in ((G, x, 1.0), (0.9 * G, np.array([px, py]), 1.0),
+                          (G, np.array([px, py]), 0.9)):
         ws1 = tuple(w.copy() for w in ws)
         qx, qy = px.copy(), py.copy()
-        r = _kernels.solve_hertz_nb(a, b, fn, 1.01e-3, 0.0, 0.0, mu, Gm, NU, 0.1, *kern, pn,
+        pn1 = pn * ps
+        r = _kernels.solve_hertz_nb(a, b, fn, 1.01e-3, 0.0, 0.0, mu, Gm, NU, 0.1, *kern, pn1,
                                     qx, qy, *ws1, False, math.inf, 0, 3.0, 20, 1.0 / 6.0)
         assert r[5] and r[3] == 0
-        ex, ey = first_march(start[0].copy(), start[1].copy(), 1.01e-3, Gm)
+        ex, ey = first_march(start[0].copy(), start[1].copy(), 1.01e-3, Gm, pn1)
         scale = mu * pn.max()
         assert np.abs(qx - ex).max() <= 1e-12 * scale and np.abs(qy - ey).max() <= 1e-12 * scale
     # box products against the grid's own transforms, both solved to 1e-10

@@ -837,7 +837,9 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                 break
             # x must lie within this call's bound (a changed pressure would clip it below and
             # the kept slip B x would no longer be the slip of the tractions marched from)
-            if bounded and W[3, t] * W[3, t] + W[3, nc + t] * W[3, nc + t] > g[i, j] * g[i, j]:
+            # (x was projected onto the bound it was computed with: |x| = g to rounding)
+            if bounded and W[3, t] * W[3, t] + W[3, nc + t] * W[3, nc + t] \
+                    > g[i, j] * g[i, j] * (1.0 + 1e-12):
                 stored = False
                 break
         if stored:
