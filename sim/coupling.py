@@ -710,8 +710,10 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     are the discrete exact-theory solution to the solver's tolerance either way (a warm and a
     cold solve differ by ~1e-7 mu fn), 2-3x faster warm, but they then depend on the sequence of
     callback calls within that tolerance: a run is reproducible from ``pack``/reset (the state
-    is part of this ``mjData``; ``mujoco.rollout`` threads each have their own), not bit-identical
-    to a cold-start run. False: every call solves from zero (stateless).
+    is part of this ``mjData``: each MjData handed to ``mujoco.rollout`` has its own, but
+    userdata is not part of MuJoCo's physics state, so a rollout does not reset it -- re-pack
+    the userdata between rollouts for bit-identical repeats), not bit-identical to a cold-start
+    run. False: every call solves from zero (stateless).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")

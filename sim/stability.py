@@ -385,6 +385,8 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
     ``td_duration_s`` (long enough that the second-half fit sees the slowest mode: its real part
     is within a few 0.01 1/s of zero near the crossing).
     """
+    if not (tol_kmh > 0.0):
+        raise ValueError(f"tol_kmh must be > 0 km/h, got {tol_kmh!r}")
     lin = linear_scene(scn)
     grid = list(v_grid_kmh or np.arange(10.0, scn.v_hi_kmh + 1e-9, 10.0))
     table = []
@@ -492,9 +494,11 @@ def _tracking_speeds(grid: list, eigen_at, min_step: float, mac_ok: float = 0.9)
 
 
 def _tracked_crossings(tracks: list, eigen_at, tol_kmh: float) -> list:
-    """Per tracked mode (:func:`track_modes` on the grid) its first zero crossing of Re s,
-    refined by bisection: at each midpoint the mode is the one matching (MAC) the shape at the
-    lower end of the bracket. Keeps the tracks that span two or more grid speeds."""
+    """Per tracked mode (:func:`track_modes` on the scan speeds: the grid refined by
+    :func:`_tracking_speeds`) its first zero crossing of Re s, refined by bisection: at each
+    midpoint the mode is the one matching (MAC) the shape at the lower end of the bracket.
+    Keeps the tracks that span two or more scan speeds; a track's later crossings (back to
+    stable and again) are in its ``re_per_s`` list, not in ``crossing``."""
     out = []
     for tr in tracks:
         v = tr["speeds_kmh"]

@@ -46,7 +46,9 @@ def test_exact_run_finishes_and_uses_the_exact_solver(exact_run):
     for i in (1, len(ser["t"]) // 2, len(ser["t"]) - 1):
         for s in range(2):
             a, b, fn, xi, eta, phi, fx, fy, mz = (float(ser[f][i, 0, s, 0]) for f in FIELDS)
-            # the callback's forces are the stateless exact kernel's at the logged inputs
+            # the logged forces (coupling.evaluate: the kernel re-run cold at the logged state)
+            # are the stateless exact kernel's at the logged inputs; the warm-started solves of
+            # the time loop itself are checked in test_warm_started_callback_solves_match_cold_solves
             ref = exact_totals(a, b, fn, xi, eta, phi, SCN.mu, G, nu, 12, 12)
             np.testing.assert_allclose((fx, fy, mz), ref, rtol=1e-9, atol=1e-9)
 

@@ -96,3 +96,11 @@ def test_tracked_crossings_of_the_04_cone_vehicle():
     assert v_ws is not None
     assert body[0]["crossing"]["speed_kmh"] == pytest.approx(v_ws, abs=2 * tol)
     assert body[0]["crossing"]["speed_kmh"] > 45.0
+
+
+def test_linear_critical_speed_refuses_a_non_positive_tolerance():
+    # the refinement and the bisections stop at steps of tol_kmh: 0 would never end
+    scn = scenario.load(SC / "study_cone_0.40.toml")
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="tol_kmh"):
+            stability.linear_critical_speed(scn, tol_kmh=bad, time_domain=False)

@@ -8,10 +8,11 @@
    elongated ellipses (a/b = 5, 10: elements 5-10 times longer in x than in y) the values on one
    grid carry a staircase error of the discrete contact edge (+-0.5 % at m = 64, +-0.1 % at
    m = 288, not smooth in m), so three-grid Richardson is unreliable there: each value is the
-   mean over eight box margins 0.10 ... 0.14 (the element centres move against the ellipse
-   edge; the scatter gives a standard error), and the limit is a weighted least-squares fit
-   v0 + C/m over m = 64, 96, 128, 192, 256 (first order: the upwind difference), whose chi^2
-   is checked.
+   mean over eight sub-element translations of the grid at a fixed element size (box margin
+   0.1, shifted by (k + 1/2)/8 of an element in x and by a permuted eighth in y: the ellipse's
+   edge meets the element centres at eight evenly spread phases; the scatter gives a standard
+   error), and the limit is a weighted least-squares fit v0 + C/m over m = 64, 96, 128, 192,
+   256 (first order: the upwind difference), whose chi^2 is checked in its own test.
 2. The hard case of the reference study (large spin and lateral creepage together, partial
    slip): forces on 20x20 ... 160x160 (seven grids), fit v0 + C h^p (observed order p,
    extrapolated v0); 40x40 within 1 % of mu fn of the extrapolated forces.
@@ -52,16 +53,38 @@ def cij(solver, ab, m, spin_shift=1.0 / 6.0, square=False, margin=0.1):
                      -r3.fy / (G * c ** 3 * eps / c), -r3.mz / (G * c ** 4 * eps / c)])
 
 
-#: box margins averaged over for the elongated ellipses (module docstring)
-MARGINS = tuple(0.10 + 0.04 * (k + 0.5) / 8 for k in range(8))
+#: sub-element grid translations averaged over for the elongated ellipses (module docstring):
+#: (x, y) shifts in units of one element, a Latin square of eighths (3 is prime to 8)
+SHIFTS = tuple(((k + 0.5) / 8, ((3 * k) % 8 + 0.5) / 8) for k in range(8))
 AVG_GRIDS = (64, 96, 128, 192, 256)
 AVG_AB = (5.0, 10.0)
 
 
-def cij_margin_mean(solver, ab, m, margins=MARGINS):
-    """(mean, standard error) of (C11, C22, C23, C33) on m x m grids over the box margins."""
-    v = np.array([cij(solver, ab, m, 0.0, margin=mg) for mg in margins])
-    return v.mean(axis=0), v.std(axis=0, ddof=1) / math.sqrt(len(margins))
+def cij_shifted(solver, ab, m, shift, margin=0.1):
+    """(C11, C22, C23, C33) on the m x m grid over the ellipse's box (``margin``) translated
+    by ``shift`` = (sx, sy) elements; Hertz pressure at the element centres, spin unshifted."""
+    from wheelrail.exact.solver import Grid, _hertz_pressure
+    G = solver.G
+    c = 5e-3
+    a, b = c * math.sqrt(ab), c / math.sqrt(ab)
+    hx, hy = (1 + margin) * a, (1 + margin) * b
+    dx, dy = 2 * hx / m, 2 * hy / m
+    ox, oy = shift[0] * dx, shift[1] * dy
+    g = Grid.from_bounds(-hx + ox, hx + ox, -hy + oy, hy + oy, m, m)
+    pn = _hertz_pressure(g, a, b, 50e3)
+    eps = 1e-6
+    k = dict(mu=math.inf, maxit=20000, tol=1e-10, spin_shift=0.0)
+    r1 = solver.solve_tangential(g, pn, eps, 0, 0, **k)
+    r2 = solver.solve_tangential(g, pn, 0, eps, 0, **k)
+    r3 = solver.solve_tangential(g, pn, 0, 0, eps / c, **k)
+    return np.array([-r1.fx / (G * a * b * eps), -r2.fy / (G * a * b * eps),
+                     -r3.fy / (G * c ** 3 * eps / c), -r3.mz / (G * c ** 4 * eps / c)])
+
+
+def cij_margin_mean(solver, ab, m, shifts=SHIFTS):
+    """(mean, standard error) of (C11, C22, C23, C33) on m x m grids over the translations."""
+    v = np.array([cij_shifted(solver, ab, m, sh) for sh in shifts])
+    return v.mean(axis=0), v.std(axis=0, ddof=1) / math.sqrt(len(shifts))
 
 
 def fit_first_order(ms, means, ses):
@@ -164,7 +187,7 @@ _NAMES = ("C11", "C22", "C23", "C33")
 # docs/validation/exact.md): the test stays strict and is expected to fail there.
 # C33 at a/b = 5 and 10 was here until the nu-interpolation of wheelrail.kalker was corrected
 # (1/C -> C for C33; see test_creepage_coefficients_at_a_tabulated_nu below and the record).
-_DISAGREE = {(10.0, 1): "converged C22 1.24 % above the table value (margin-averaged fit)"}
+_DISAGREE = {(10.0, 1): "converged C22 1.20 % above the table value (translation-averaged fit)"}
 
 
 @functools.lru_cache(maxsize=None)
@@ -177,12 +200,30 @@ def _cij_avg(nu):
     return cij_averaged_study(nu)
 
 
+class FitError(RuntimeError):
+    """The first-order model does not describe the averaged values (not an AssertionError, so
+    that a strict xfail on the comparison cannot swallow it)."""
+
+
 def _check_fit(fit):
-    """The first-order model must describe the margin-averaged values (chi^2 per degree of
-    freedom below 4: else the extrapolation is not trustworthy and the test says so)."""
+    """The first-order model must describe the averaged values (chi^2 per degree of freedom
+    below 4: else the extrapolation is not trustworthy and the test errors)."""
     v0, se, chi2, dof = fit
-    assert chi2 <= 4.0 * max(dof, 1), f"first-order fit does not describe the data: chi2 = {chi2:.1f}, dof = {dof}"
+    if chi2 > 4.0 * max(dof, 1):
+        raise FitError(f"first-order fit does not describe the data: chi2 = {chi2:.1f}, dof = {dof}")
     return v0
+
+
+@pytest.mark.validate
+@pytest.mark.parametrize("nu", [NU, 0.25])
+def test_averaged_studies_are_first_order(nu):
+    """The weighted first-order fits of the translation-averaged studies describe their data
+    (chi^2 <= 4 per degree of freedom, every coefficient, a/b = 5 and 10): the precondition of
+    the extrapolated values the two creepage-coefficient tests compare."""
+    for ab, (per, fits) in _cij_avg(nu).items():
+        for k, (v0, se, chi2, dof) in enumerate(fits):
+            assert chi2 <= 4.0 * dof, (ab, _NAMES[k], chi2, dof)
+            assert se < 0.005 * abs(v0), (ab, _NAMES[k], se)
 
 
 def _cij_params():
@@ -190,7 +231,7 @@ def _cij_params():
     for ab in AB:
         for k in range(4):
             reason = _DISAGREE.get((ab, k))
-            marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
+            marks = [pytest.mark.xfail(strict=True, raises=AssertionError, reason=reason)] if reason else []
             out.append(pytest.param(ab, k, marks=marks, id=f"{_NAMES[k]}-ab{ab:g}"))
     return out
 
@@ -200,7 +241,7 @@ def _cij_params():
 def test_creepage_coefficients_grid_converged(ab, k):
     """Extrapolated Cij within 1 % of Kalker's Table E.3 (nu = 0.28, interpolated in nu by
     wheelrail.kalker): 64², 128², 256² with Richardson's observed order; for a/b = 5, 10 the
-    margin-averaged first-order fit over 64² ... 192² (module docstring)."""
+    translation-averaged first-order fit over 64² ... 256² (module docstring)."""
     if ab in AVG_AB:
         per, fits = _cij_avg(NU)[ab]
         got = _check_fit(fits[k])
@@ -216,9 +257,8 @@ def test_creepage_coefficients_grid_converged(ab, k):
 # b/a = 0.2 and 0.1, nu = 0.25): C11 7.78, 11.7; C22 8.14, 12.8; C23 6.63, 14.6; C33 0.601, 0.526.
 _TAB_025 = {5.0: (7.78, 8.14, 6.63, 0.601), 10.0: (11.7, 12.8, 14.6, 0.526)}
 # converged values more than 1 % from this column (docs/validation/exact.md): strict xfail
-_DISAGREE_025 = {(10.0, 1): "converged C22 1.22 % above the table's 12.8 (fit standard error 0.05 %)",
-                 (10.0, 3): "converged C33 1.10 % above the table's 0.526 (fit standard error 0.3 %; "
-                            "the spin-shifted discretisation gives the same limit to 0.1 %)"}
+_DISAGREE_025 = {(10.0, 1): "converged C22 1.19 % above the table's printed 12.8 (fit standard "
+                            "error 0.05 %; 0.80 % above 12.85, the top of what 12.8 stands for)"}
 
 
 def _cij_rows_025():
@@ -227,10 +267,11 @@ def _cij_rows_025():
 
 @pytest.mark.validate
 @pytest.mark.parametrize("ab, k", [pytest.param(ab, k, id=f"{_NAMES[k]}-ab{ab:g}", marks=(
-    [pytest.mark.xfail(strict=True, reason=_DISAGREE_025[(ab, k)])] if (ab, k) in _DISAGREE_025 else []))
+    [pytest.mark.xfail(strict=True, raises=AssertionError, reason=_DISAGREE_025[(ab, k)])]
+    if (ab, k) in _DISAGREE_025 else []))
     for ab in _TAB_025 for k in range(4)])
 def test_creepage_coefficients_at_a_tabulated_nu(ab, k):
-    """Margin-averaged, extrapolated Cij at nu = 0.25 within 1 % of the table column."""
+    """Translation-averaged, extrapolated Cij at nu = 0.25 within 1 % of the table column."""
     got = _cij_rows_025()[ab][k]
     assert got == pytest.approx(_TAB_025[ab][k], rel=0.01)
 
@@ -262,7 +303,7 @@ def _markdown_cij(rows, ms):
 
 def _markdown_avg(nu, study, ms=AVG_GRIDS):
     names = ("C11", "C22", "C23", "C33")
-    out = [f"nu = {nu:g}, mean (standard error) over {len(MARGINS)} box margins 0.10-0.14:", "",
+    out = [f"nu = {nu:g}, mean (standard error) over {len(SHIFTS)} sub-element grid translations:", "",
            "| a/b | | " + " | ".join(f"{m}²" for m in ms)
            + " | fit v0 + C/m (se, chi²/dof) | Kalker Table E.3 | difference |",
            "|---|---|" + "---:|" * len(ms) + "---:|---:|---:|"]
