@@ -32,9 +32,9 @@ E, NU = 2.1e11, 0.28
 AB = (0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0)
 
 
-def cij(solver, ab, m, spin_shift=1.0 / 6.0, square=False, margin=0.1):
-    """(C11, C22, C23, C33) on an m x m grid (``square``: ~m^2 square elements instead) over
-    the ellipse's box enlarged by ``margin``; C23 from Fy under spin."""
+def cij(solver, ab, m, spin_shift=1.0 / 6.0, square=False):
+    """(C11, C22, C23, C33) on an m x m grid (``square``: ~m^2 square elements instead);
+    C23 from Fy under spin."""
     G = solver.G
     c = 5e-3
     a, b = c * math.sqrt(ab), c / math.sqrt(ab)
@@ -44,7 +44,7 @@ def cij(solver, ab, m, spin_shift=1.0 / 6.0, square=False, margin=0.1):
     else:
         mx = my = m
     eps = 1e-6
-    k = dict(mu=math.inf, grid=(mx, my), margin=margin, pressure="hertz", maxit=20000, tol=1e-10,
+    k = dict(mu=math.inf, grid=(mx, my), margin=0.1, pressure="hertz", maxit=20000, tol=1e-10,
              spin_shift=spin_shift)
     r1 = solver.solve_hertz(a, b, 50e3, eps, 0, 0, **k)
     r2 = solver.solve_hertz(a, b, 50e3, 0, eps, 0, **k)
@@ -81,7 +81,7 @@ def cij_shifted(solver, ab, m, shift, margin=0.1):
                      -r3.fy / (G * c ** 3 * eps / c), -r3.mz / (G * c ** 4 * eps / c)])
 
 
-def cij_margin_mean(solver, ab, m, shifts=SHIFTS):
+def cij_translation_mean(solver, ab, m, shifts=SHIFTS):
     """(mean, standard error) of (C11, C22, C23, C33) on m x m grids over the translations."""
     v = np.array([cij_shifted(solver, ab, m, sh) for sh in shifts])
     return v.mean(axis=0), v.std(axis=0, ddof=1) / math.sqrt(len(shifts))
@@ -104,7 +104,7 @@ def cij_averaged_study(nu, abs_=AVG_AB, ms=AVG_GRIDS):
     s = ExactSolver(E=E, nu=nu)
     out = {}
     for ab in abs_:
-        per = [cij_margin_mean(s, ab, m) for m in ms]
+        per = [cij_translation_mean(s, ab, m) for m in ms]
         fits = [fit_first_order(ms, [p[0][k] for p in per], [p[1][k] for p in per])
                 for k in range(4)]
         out[ab] = (per, fits)
