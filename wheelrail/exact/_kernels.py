@@ -653,16 +653,6 @@ def _contact_list(inc):
 
 
 @njit(cache=True)
-def tang_steady(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy_hat, cs,
-                alpha, memory, tol, maxit):
-    """TANG with a fresh Anderson history; see :func:`tang_steady_ws`."""
-    mx, my = px.shape
-    DX, DF, Mt, state, W = new_workspace(mx, my, memory)
-    return tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy_hat,
-                          cs, alpha, memory, tol, maxit, DX, DF, Mt, state, W)
-
-
-@njit(cache=True)
 def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy_hat, cs,
                    alpha, memory, tol, maxit, DX, DF, Mt, state, W, ftol=0.0):
     """Steady-rolling tangential problem TANG: Anderson-accelerated upwind marching.
@@ -995,17 +985,6 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         state[4] = min(nsol + 1, 2) if nsol > 0 else 1
         state[5] = chk
     return it, rel, converged, adhesion
-
-
-@njit(cache=True)
-def _project_list(px, py, g, ii, jj, bounded):
-    """Project the contact elements' tractions onto the bound ``|p| <= g``."""
-    if not bounded:
-        return
-    for t in range(ii.shape[0]):
-        i = ii[t]
-        j = jj[t]
-        px[i, j], py[i, j] = _clip(px[i, j], py[i, j], g[i, j])
 
 
 @njit(cache=True, fastmath=True)
