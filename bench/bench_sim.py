@@ -75,7 +75,10 @@ def measure(method: str, integrator: str, dt: float, grid=(20, 20), exact_warm: 
     wall = statistics.median(walls)
     evals = (4 if integrator == "RK4" else 1) / dt
     geo = _kernel_us(d, 0) * 1e-6 * evals
-    tot = _kernel_us(d, coupling.METHODS[method]) * 1e-6 * evals
+    # (the warm-started exact rows are split against the FASTSIM row in run(): a loop of cold
+    # calls at one state would time the wrong thing, so it is not run for them)
+    warm_exact = method == "exact" and exact_warm
+    tot = geo if warm_exact else _kernel_us(d, coupling.METHODS[method]) * 1e-6 * evals
     acc = runner.run(scn.replace(duration_s=1.5).validate(), None, record=False)[0]
     label = method if method != "exact" or exact_warm else "exact (cold start)"
     return {"method": label, "integrator": integrator, "dt": dt, "wall_per_sim_s": wall,

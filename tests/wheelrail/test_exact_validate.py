@@ -223,6 +223,7 @@ def test_averaged_studies_are_first_order(nu):
     for ab, (per, fits) in _cij_avg(nu).items():
         for k, (v0, se, chi2, dof) in enumerate(fits):
             assert chi2 <= 4.0 * dof, (ab, _NAMES[k], chi2, dof)
+            # and pin the limit to 0.5 %: half the 1 % acceptance it is compared against
             assert se < 0.005 * abs(v0), (ab, _NAMES[k], se)
 
 
