@@ -84,7 +84,9 @@ def measure(method: str, integrator: str, dt: float, grid=(20, 20), exact_warm: 
     return {"method": label, "integrator": integrator, "dt": dt, "wall_per_sim_s": wall,
             "growth_rate_per_s": acc["growth_rate_per_s"] if acc["status"] == "ok" else None,
             "status": acc["status"],
-            "mujoco": max(wall - tot, 0.0), "geometry": geo, "creep": max(tot - geo, 0.0),
+            # warm exact: no split here (nan) until run() takes it from the FASTSIM row
+            "mujoco": math.nan if warm_exact else max(wall - tot, 0.0), "geometry": geo,
+            "creep": math.nan if warm_exact else max(tot - geo, 0.0),
             "realtime_factor": 1.0 / wall, "finite": ok}
 
 
