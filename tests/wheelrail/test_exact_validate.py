@@ -318,12 +318,213 @@ def _markdown_avg(nu, study, ms=AVG_GRIDS):
     return "\n".join(out)
 
 
+# -- element-shape study (is the a/b = 10 C22 limit a property of the grid or of the continuum?) --
+# A consistent discretisation converges to one continuum value whatever the element aspect
+# ratio. Grids of mx x my = (q k) x k elements over the same box (margin 0.1) give elements of
+# dx/dy = (a/b) / q exactly, the same for every k of a family, so that h ~ 1/sqrt(mx my) is one
+# length per family; each value is the translation mean over SHIFTS as in cij_averaged_study.
+#: {a/b: ((q, ks), ...)}: q = 1 is the m x m study above, q = a/b gives square elements.
+SHAPE_STUDY = {10.0: ((1, (64, 96, 128, 192, 256)), (3, (36, 54, 72, 108, 144)),
+                      (10, (20, 30, 40, 60, 80, 100, 120))),
+               5.0: ((1, (64, 96, 128, 192, 256)), (5, (28, 40, 56, 80, 112, 140)))}
+
+
+def cij_shifted_rect(solver, ab, mx, my, shift, margin=0.1):
+    """(C11, C22, C23, C33) on an mx x my grid over the ellipse's box (``margin``) translated
+    by ``shift`` = (sx, sy) elements; Hertz pressure at the element centres, spin unshifted.
+    ``cij_shifted(solver, ab, m, shift)`` is the case mx = my = m."""
+    from wheelrail.exact.solver import Grid, _hertz_pressure
+    G = solver.G
+    c = 5e-3
+    a, b = c * math.sqrt(ab), c / math.sqrt(ab)
+    hx, hy = (1 + margin) * a, (1 + margin) * b
+    dx, dy = 2 * hx / mx, 2 * hy / my
+    ox, oy = shift[0] * dx, shift[1] * dy
+    g = Grid.from_bounds(-hx + ox, hx + ox, -hy + oy, hy + oy, mx, my)
+    pn = _hertz_pressure(g, a, b, 50e3)
+    eps = 1e-6
+    k = dict(mu=math.inf, maxit=20000, tol=1e-10, spin_shift=0.0)
+    r1 = solver.solve_tangential(g, pn, eps, 0, 0, **k)
+    r2 = solver.solve_tangential(g, pn, 0, eps, 0, **k)
+    r3 = solver.solve_tangential(g, pn, 0, 0, eps / c, **k)
+    return np.array([-r1.fx / (G * a * b * eps), -r2.fy / (G * a * b * eps),
+                     -r3.fy / (G * c ** 3 * eps / c), -r3.mz / (G * c ** 4 * eps / c)])
+
+
+def cij_translation_mean_rect(solver, ab, mx, my, shifts=SHIFTS):
+    """(mean, standard error) of (C11, C22, C23, C33) on mx x my grids over the translations."""
+    v = np.array([cij_shifted_rect(solver, ab, mx, my, sh) for sh in shifts])
+    return v.mean(axis=0), v.std(axis=0, ddof=1) / math.sqrt(len(shifts))
+
+
+def _wls(h, means, ses, cols):
+    """Weighted least squares of means on the columns ``cols(h)``: (coef, cov, chi^2)."""
+    w = 1.0 / np.maximum(np.asarray(ses, float), 1e-12)
+    M = cols(np.asarray(h, float)) * w[:, None]
+    y = np.asarray(means, float) * w
+    coef, *_ = np.linalg.lstsq(M, y, rcond=None)
+    return coef, np.linalg.inv(M.T @ M), float(np.sum((M @ coef - y) ** 2))
+
+
+def fit_power(ms, means, ses, ps=np.linspace(0.25, 3.0, 276)):
+    """Weighted least squares v = v0 + C h^p (h = 1/m) with the order p by a 1-D search
+    (minimum chi^2). Returns (v0, se of v0 at that p, p, chi^2, dof, (p_lo, p_hi),
+    (v0_lo, v0_hi)): the range of p with chi^2 <= chi^2_min + 1 (a 1-sigma profile interval,
+    clipped to ``ps``) and the range of v0 over it, the sensitivity of the limit to the order."""
+    h = 1.0 / np.asarray(ms, float)
+    rows = []
+    for p in ps:
+        coef, cov, chi2 = _wls(h, means, ses, lambda x, p=p: np.column_stack([np.ones_like(x), x ** p]))
+        rows.append((chi2, float(p), float(coef[0]), float(math.sqrt(cov[0, 0]))))
+    chi2, p, v0, se = min(rows)
+    near = [r for r in rows if r[0] <= chi2 + 1.0]
+    return (v0, se, p, chi2, len(ms) - 3, (min(r[1] for r in near), max(r[1] for r in near)),
+            (min(r[2] for r in near), max(r[2] for r in near)))
+
+
+def fit_quadratic(ms, means, ses):
+    """Weighted least squares v = v0 + C1 h + C2 h^2 (h = 1/m): (v0, se, chi^2, dof)."""
+    coef, cov, chi2 = _wls(1.0 / np.asarray(ms, float), means, ses,
+                           lambda x: np.column_stack([np.ones_like(x), x, x * x]))
+    return float(coef[0]), float(math.sqrt(cov[0, 0])), chi2, len(ms) - 3
+
+
+def fit_spacing(dxs, dys, means, ses):
+    """Weighted least squares v = v0 + alpha dx + beta dy over grids of any element shape
+    (first order in both spacings; dx, dy in units of c = sqrt(a b)): one continuum limit
+    v0 for all shapes if the discretisation is consistent. Returns (v0, se, alpha, beta,
+    chi^2, dof)."""
+    d = np.column_stack([np.asarray(dxs, float), np.asarray(dys, float)])
+    coef, cov, chi2 = _wls(np.arange(len(d)), means, ses,
+                           lambda i: np.column_stack([np.ones(len(i)), d[i.astype(int)]]))
+    return (float(coef[0]), float(math.sqrt(cov[0, 0])), float(coef[1]), float(coef[2]), chi2,
+            len(d) - 3)
+
+
+def _spacings(ab, grids, margin=0.1):
+    """(dx, dy) of mx x my grids over the ellipse's box, in units of c = sqrt(a b)."""
+    return ([2 * (1 + margin) * math.sqrt(ab) / mx for mx, _ in grids],
+            [2 * (1 + margin) / math.sqrt(ab) / my for _, my in grids])
+
+
+def cij_shape_study(nu, ab=10.0, families=None, log=None):
+    """Element-shape convergence study at a/b = ``ab``: for every family (q, ks) of
+    ``SHAPE_STUDY[ab]`` the translation means on (q k) x k grids and the fits against
+    m_eff = sqrt(mx my) (first order, free order, quadratic). Returns a list of
+    dicts (q, aspect dx/dy, grids, per (mean, se), seconds, fits1, fitsp, fitsq)."""
+    import time
+    s = ExactSolver(E=E, nu=nu)
+    out = []
+    for q, ks in (families or SHAPE_STUDY[ab]):
+        grids = [(q * k, k) for k in ks]
+        per, secs = [], []
+        for mx, my in grids:
+            t = time.perf_counter()
+            per.append(cij_translation_mean_rect(s, ab, mx, my))
+            secs.append(time.perf_counter() - t)
+            if log:
+                log(f"a/b {ab:g} nu {nu:g} {mx}x{my}: {np.round(per[-1][0], 4)} "
+                    f"+- {np.round(per[-1][1], 4)} ({secs[-1]:.0f} s)")
+        me = [math.sqrt(mx * my) for mx, my in grids]
+        cols = [([p[0][k] for p in per], [p[1][k] for p in per]) for k in range(4)]
+        out.append(dict(q=q, aspect=ab / q, grids=grids, per=per, secs=secs,
+                        fits1=[fit_first_order(me, *c) for c in cols],
+                        fitsp=[fit_power(me, *c) for c in cols],
+                        fitsq=[fit_quadratic(me, *c) for c in cols] if len(me) > 3 else None))
+    return out
+
+
+#: reduced shape study for the validate test (~80 s on one idle core): m x m (dx/dy = 10) and
+#: square elements (10 k x k) at a/b = 10, nu = 0.25, m_eff = 64 ... 192 for both
+_SHAPE_TEST = ((1, (64, 96, 128, 192)), (10, (20, 30, 40, 60)))
+
+
+@pytest.mark.validate
+def test_cij_limit_independent_of_element_shape():
+    """C11 and C22 at a/b = 10 (nu = 0.25) converge to one limit for elements 10:1 (m x m) and
+    square (10 k x k): first-order fits of the translation means agree within 0.1 %. Reference:
+    the element-shape convergence study (``python -m tests.wheelrail.test_exact_validate shape
+    0.25``; 2026-12-14: C22 12.9526 +- 0.0061 (10:1, m <= 256), 12.9513 +- 0.0027 (3.3:1),
+    12.9524 +- 0.0009 (1:1, m_eff <= 379): the +1.19 % against Table E.3 is no artefact of the
+    element shape). 0.1 %: a tenth of the 1 % acceptance and a quarter of the +-0.39 % that the
+    table's three digits resolve at 12.8; the reduced grids here differ by <= 0.02 %. A shape-
+    dependent limit (an inconsistent upwind difference or influence coefficient for dx != dy)
+    fails it: the two shapes' finite-grid values differ by 1 % at m_eff = 64."""
+    st = cij_shape_study(0.25, 10.0, families=_SHAPE_TEST)
+    for k in (0, 1):
+        v_long, v_square = st[0]["fits1"][k][0], st[1]["fits1"][k][0]
+        assert v_square == pytest.approx(v_long, rel=1e-3), (_NAMES[k], st[0]["fits1"][k], st[1]["fits1"][k])
+
+
+def _markdown_shape(nu, ab, study):
+    ref = kalker.coefficients(ab, nu)
+    out = [f"a/b = {ab:g}, nu = {nu:g}; mean (standard error) over {len(SHIFTS)} sub-element "
+           "grid translations; m_eff = sqrt(mx my); Kalker Table E.3 (wheelrail.kalker): "
+           + ", ".join(f"{n} {r:.4g}" for n, r in zip(_NAMES, ref)), "",
+           "| dx/dy | grid | m_eff | " + " | ".join(_NAMES) + " | wall s |",
+           "|---:|---|---:|" + "---:|" * 4 + "---:|"]
+    for f in study:
+        for (mx, my), (mean, se), t in zip(f["grids"], f["per"], f["secs"]):
+            out.append(f"| {f['aspect']:.3g} | {mx}×{my} | {math.sqrt(mx * my):.0f} | "
+                       + " | ".join(f"{mean[k]:.4f} ({se[k]:.4f})" for k in range(4)) + f" | {t:.0f} |")
+    out += ["", "| dx/dy | coefficient | v0 + C/m: v0 (se) | χ²/dof | v0 + C h^p: v0 (se) | p (1σ) | "
+            "v0 over p (1σ) | χ²/dof | v0 + C1 h + C2 h²: v0 (se) | χ²/dof | first order vs table |",
+            "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for f in study:
+        for k in range(4):
+            v1, s1, c1, d1 = f["fits1"][k]
+            vp, sp, p, cp, dp, (plo, phi), (vlo, vhi) = f["fitsp"][k]
+            q = f["fitsq"][k] if f["fitsq"] else None
+            qs = f"{q[0]:.4f} ({q[1]:.4f}) | {q[2]:.1f}/{q[3]}" if q else "| "
+            out.append(f"| {f['aspect']:.3g} | {_NAMES[k]} | {v1:.4f} ({s1:.4f}) | {c1:.1f}/{d1} | "
+                       f"{vp:.4f} ({sp:.4f}) | {p:.2f} ({plo:.2f}-{phi:.2f}) | {vlo:.4f}-{vhi:.4f} | "
+                       f"{cp:.1f}/{dp} | {qs} | {100 * (v1 / ref[k] - 1):+.2f} % |")
+    grids = [g for f in study for g in f["grids"]]
+    if len(study) > 1 and len(grids) > 3:
+        dxs, dys = _spacings(ab, grids)
+        base = study[0]
+        out += ["", "All shapes together, v0 + alpha dx + beta dy (dx, dy in units of c = sqrt(ab)); "
+                f"first-order v0 of each shape against dx/dy = {base['aspect']:.3g} (difference in "
+                "combined standard errors):", "",
+                "| coefficient | v0 (se) | alpha | beta | χ²/dof | error-free dx/dy = -beta/alpha | "
+                + " | ".join(f"dx/dy {f['aspect']:.3g} − {base['aspect']:.3g}" for f in study[1:]) + " |",
+                "|---|---:|---:|---:|---:|---:|" + "---:|" * (len(study) - 1)]
+        for k in range(4):
+            v0, se, al, be, chi2, dof = fit_spacing(dxs, dys, [p[0][k] for f in study for p in f["per"]],
+                                                    [p[1][k] for f in study for p in f["per"]])
+            b1 = base["fits1"][k]
+            cmp = [f"{f['fits1'][k][0] - b1[0]:+.4f} ({(f['fits1'][k][0] - b1[0]) / math.hypot(f['fits1'][k][1], b1[1]):+.1f} σ)"
+                   for f in study[1:]]
+            out.append(f"| {_NAMES[k]} | {v0:.4f} ({se:.4f}) | {al:.3f} | {be:.3f} | {chi2:.1f}/{dof} | "
+                       f"{-be / al if al else math.nan:.2f} | " + " | ".join(cmp) + " |")
+    return "\n".join(out)
+
+
+def _nu0_identity(ab=10.0):
+    """At nu = 0 C11 = C22 (Kalker's theory; Table E.3 column nu = 0): relative difference on
+    the coarsest grid of every shape family of SHAPE_STUDY[ab], first translation."""
+    s = ExactSolver(E=E, nu=0.0)
+    out = []
+    for q, ks in SHAPE_STUDY[ab]:
+        v = cij_shifted_rect(s, ab, q * ks[0], ks[0], SHIFTS[0])
+        out.append(f"{q * ks[0]}×{ks[0]}: C11 {v[0]:.6f}, C22 {v[1]:.6f}, C11/C22 − 1 = {v[0] / v[1] - 1:.1e}")
+    return f"nu = 0, a/b = {ab:g} (Table E.3: C11 = C22 = {kalker.coefficients(ab, 0.0)[0]:.4g}): " + "; ".join(out)
+
+
 if __name__ == "__main__":
     import sys
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
     if what == "avg":
         nu = float(sys.argv[2]) if len(sys.argv) > 2 else NU
         print(_markdown_avg(nu, cij_averaged_study(nu)))
+    if what == "shape":
+        # python -m tests.wheelrail.test_exact_validate shape 0.25 [10,5]: element-shape study
+        nu = float(sys.argv[2]) if len(sys.argv) > 2 else 0.25
+        abs_ = tuple(float(v) for v in sys.argv[3].split(",")) if len(sys.argv) > 3 else (10.0,)
+        for ab in abs_:
+            st = cij_shape_study(nu, ab, log=lambda t: print(t, file=sys.stderr, flush=True))
+            print(_markdown_shape(nu, ab, st), "\n", flush=True)
+            print(_nu0_identity(ab), "\n", flush=True)
     if what in ("all", "cij"):
         ms = tuple(int(v) for v in sys.argv[4].split(",")) if len(sys.argv) > 4 else CIJ_GRIDS
         shift = float(sys.argv[2]) if len(sys.argv) > 2 else 0.0
