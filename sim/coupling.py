@@ -63,6 +63,7 @@ def _invalidate_stale_cache() -> None:
     root = pathlib.Path(wheelrail.__file__).resolve().parent
     files = [pathlib.Path(__file__).resolve()] + sorted(
         [*root.glob("_*_kernels.py"), *root.glob("exact/_kernels.py"),
+         *root.glob("exact/influence.py"),
          *root.glob("nonhertz/_kernels.py"), *root.glob("nonhertz/table.py")])
     h = hashlib.sha256()
     for f in files:

@@ -325,7 +325,7 @@ def test_warm_start_kept_slip_is_the_exact_slip_and_box_products_are_exact(solve
     kernel scale, same contact set) the stale slip is not used (march of the passed tractions).
     The slip of the iteration itself comes from FFT products on the contact's bounding box
     (72 x 72 here instead of 80 x 80): the same 1e-10 solution as a solve with the grid's own
-    transforms (workspace without the box cache: ``W`` of 6 rows)."""
+    transforms (workspace without the box cache: ``W`` cut before its cache rows)."""
     a, b, fn, mu, m = 6e-3, 4e-3, 60e3, 0.3, 40
     g = Grid.around_ellipse(a, b, m, m, margin=0.1)
     X, Y = g.mesh()
@@ -341,8 +341,8 @@ def test_warm_start_kept_slip_is_the_exact_slip_and_box_products_are_exact(solve
     ii, jj = np.nonzero(c)
     nc = ii.size
     x = np.zeros((2, m, m))
-    x[0][ii, jj] = ws[4][3, :nc]
-    x[1][ii, jj] = ws[4][3, nc:2 * nc]
+    x[0][ii, jj] = ws[4][_kernels._R_X, :nc]
+    x[1][ii, jj] = ws[4][_kernels._R_X, nc:2 * nc]
     pad = np.zeros((2 * m, 2 * m))
 
     def first_march(px0, py0, xi, Gm, pn_):
@@ -373,7 +373,7 @@ def test_warm_start_kept_slip_is_the_exact_slip_and_box_products_are_exact(solve
         assert np.abs(qx - ex).max() <= 1e-12 * scale and np.abs(qy - ey).max() <= 1e-12 * scale
     # box products against the grid's own transforms, both solved to 1e-10
     res = []
-    for rows in (13, 6):
+    for rows in (_kernels.WS_WROWS, _kernels._R_CACHE):
         wsb = _kernels.new_workspace(m, m, 20)
         wsb = wsb[:4] + (np.zeros((rows, 2 * m * m)),)
         p2 = np.zeros((m, m)); q2 = np.zeros((m, m))
@@ -436,8 +436,9 @@ def test_force_step_stopping_test_keeps_the_forces():
 
 def test_sequence_predictor_same_solution_fewer_iterations():
     """Third solve of a creepage ramp: the workspace extrapolates from the last two solutions
-    (secant in the rigid slip) -> fewer iterations than a warm start from the last solution
-    alone, and the same forces as a cold solve (both to tol 1e-9)."""
+    (the predictor's data, rigid slip and bound, continue the last change) -> fewer
+    iterations than a warm start from the last solution alone, and the same forces as a cold
+    solve (both to tol 1e-9)."""
     s = ExactSolver(E=E, nu=NU)
     a, b, fn, mu = 6e-3, 4e-3, 60e3, 0.3
     c = np.array([1e-3, 5e-4, 0.5])
@@ -451,6 +452,31 @@ def test_sequence_predictor_same_solution_fewer_iterations():
     assert seq.iterations < one.iterations
     for q in ("fx", "fy", "mz"):
         assert getattr(seq, q) == pytest.approx(getattr(cold, q), rel=1e-6)
+
+
+def test_predictor_combines_several_solves_exactly_on_the_linear_problem():
+    """Multi-secant predictor (``tang_steady_ws``): without a friction bound (Kalker's linear
+    theory) the tractions are linear in the creepages, so after solves at c0, c0 + e1 and
+    c0 + e2 (two independent directions: no two-point secant continues them) the solution at
+    c0 + 0.5 e1 + 0.7 e2 is the same affine combination of the three solutions (to their
+    tolerance 1e-9): the solve starts there and accepts it within one iteration, where a warm
+    start from the last solution alone needs several; forces equal a cold solve's."""
+    s = ExactSolver(E=E, nu=NU)
+    a, b, fn = 6e-3, 4e-3, 60e3
+    c0 = np.array([1e-4, -2e-4, 0.05])
+    e1 = np.array([2e-5, 0.0, 0.0])
+    e2 = np.array([0.0, 3e-5, 0.02])
+    kw = dict(mu=math.inf, grid=(24, 24), tol=1e-9, maxit=2000)
+    r = None
+    for c in (c0, c0 + e1, c0 + e2):
+        r = s.solve_hertz(a, b, fn, *c, init=r, **kw)
+    target = c0 + 0.5 * e1 + 0.7 * e2
+    seq = s.solve_hertz(a, b, fn, *target, init=r, **kw)
+    one = s.solve_hertz(a, b, fn, *target, init=s.solve_hertz(a, b, fn, *(c0 + e2), **kw), **kw)
+    cold = s.solve_hertz(a, b, fn, *target, **kw)
+    assert seq.converged and seq.iterations <= 1 < 4 <= one.iterations
+    for q in ("fx", "fy", "mz"):
+        assert getattr(seq, q) == pytest.approx(getattr(cold, q), rel=1e-7)
 
 
 def test_vectorised_march_equals_element_by_element_march():

@@ -54,3 +54,17 @@ def test_tables_symmetry():
     np.testing.assert_allclose(A[2], -A[2][:, ::-1], atol=1e-25)
     np.testing.assert_allclose(A[2, :, my - 1], 0.0, atol=1e-14 * abs(A[0]).max())
     assert A.shape == (4, 2 * mx + 1, 2 * my - 1)
+
+
+def test_offset_tables_equal_the_per_rectangle_closed_form():
+    """``offset_tables`` evaluates one quadrant of its corner lattice and mirrors it; every
+    entry must equal :func:`rectangle_coefficients` (the four corners of that offset's
+    rectangle evaluated directly), on a grid with mx != my and elements that are not square."""
+    mx, my, dx, dy = 5, 7, 1.3e-3, 0.9e-3
+    A = offset_tables(mx, my, dx, dy, NU, G)
+    scale = np.abs(A).max(axis=(1, 2))
+    for k in range(-mx, mx + 1):
+        for l in range(-(my - 1), my):
+            ref = rectangle_coefficients(k * dx, l * dy, 0.5 * dx, 0.5 * dy, NU, G)
+            for c in range(4):
+                assert abs(A[c, k + mx, l + my - 1] - ref[c]) <= 1e-12 * scale[c], (c, k, l)

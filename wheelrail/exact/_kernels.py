@@ -538,8 +538,20 @@ def _nice(n):
 #: the kernel tables of a cached box spectrum (they change with the element ratio and nu)
 _KEY_OFFSETS = ((0, 0, 0), (2, 0, 0), (1, 1, 1), (0, -1, 0), (2, 0, 3), (0, 5, -7))
 _NHDR = 16
-#: the stored slip's kernel key (six Bnear entries and the scale cs) sits in W[6, _NHDR:_NHDR+7]
+#: the stored slip's kernel key (six Bnear entries and the scale cs) sits in W[_R_CACHE, _NHDR:_NHDR+7]
 _NKEY = 8
+#: solves kept for the predictor of :func:`tang_steady_ws` (a ring of three rows each)
+PRED_SOLVES = 3
+#: the predictor's acceptance: squared fit residual relative to the squared data change, and
+#: the largest coefficient (chosen on the replayed RK4 loop, docstring of tang_steady_ws)
+_PRED_RES = 0.05
+_PRED_CMAX = 8.0
+#: rows of the workspace ``W``: the predictor's ring, then the last converged solve's iterate
+#: x, its product B x and its accepted tractions q, then the cached box spectra
+_R_X = 3 * PRED_SOLVES
+_R_BX = _R_X + 1
+_R_Q = _R_X + 2
+_R_CACHE = _R_X + 3
 
 
 @njit(cache=True)
@@ -558,14 +570,14 @@ def _kernel_key(Bnear, cs, mx, my):
 
 @njit(cache=True)
 def _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W):
-    """:func:`_box_spectra`, kept in the workspace rows ``W[6:]`` when they are large enough
-    (header: box, FFT size and :func:`_kernel_key`; recomputed when any differs)."""
+    """:func:`_box_spectra`, kept in the workspace rows ``W[_R_CACHE:]`` when they are large
+    enough (header: box, FFT size and :func:`_kernel_key`; recomputed when any differs)."""
     K = My // 2 + 1
     off = _NHDR + _NKEY
     need = off + 2 * 3 * Mx * K
-    if W.shape[0] < 7 or (W.shape[0] - 6) * W.shape[1] < need:
+    if W.shape[0] <= _R_CACHE or (W.shape[0] - _R_CACHE) * W.shape[1] < need:
         return _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
-    flat = W[6:].reshape((W.shape[0] - 6) * W.shape[1])
+    flat = W[_R_CACHE:].reshape((W.shape[0] - _R_CACHE) * W.shape[1])
     hdr = np.empty(_NHDR)
     hdr[:] = 0.0
     hdr[0] = i0
@@ -653,6 +665,86 @@ def _contact_list(inc):
 
 
 @njit(cache=True)
+def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
+    """Multi-secant predictor of :func:`tang_steady_ws`: the new data ``dv`` (= (w / cs, g) on
+    the contact elements) as the last solve's data plus a combination of the differences to
+    the ``nsol - 1`` solves before it (least squares, modified Gram-Schmidt; a difference that
+    is nearly a combination of the more recent ones is dropped); if that explains the change
+    (squared residual <= ``_PRED_RES`` of its square, coefficients <= ``_PRED_CMAX`` in size)
+    the same combination of the solutions is written to ``px, py`` (before the projection onto
+    the bound). Returns whether it was."""
+    n = 2 * nc
+    nd = 3 * nc
+    Dh = W[3 * head]
+    Gh = W[3 * head + 1]
+    r = np.empty(nd)
+    for t in range(n):
+        r[t] = dv[t] - Dh[t]
+    for t in range(nc):
+        r[n + t] = dv[n + t] - Gh[t]
+    rr = _dot(r, r, nd)
+    if not rr > 0.0:
+        return False
+    k = nsol - 1
+    Q = np.empty((k, nd))
+    R = np.zeros((k, k))
+    rhs = np.zeros(k)
+    slots = np.empty(k, dtype=np.int64)
+    nk = 0
+    for c in range(k):
+        sl = (head - 1 - c) % PRED_SOLVES
+        Dc = W[3 * sl]
+        Gc = W[3 * sl + 1]
+        v = Q[nk]
+        for t in range(n):
+            v[t] = Dc[t] - Dh[t]
+        for t in range(nc):
+            v[n + t] = Gc[t] - Gh[t]
+        n0 = math.sqrt(_dot(v, v, nd))
+        for a_ in range(nk):
+            h = _dot(Q[a_], v, nd)
+            R[a_, nk] = h
+            for t in range(nd):
+                v[t] -= h * Q[a_, t]
+        nv = math.sqrt(_dot(v, v, nd))
+        if nv > 1e-3 * n0 and nv > 0.0:
+            for t in range(nd):
+                v[t] /= nv
+            R[nk, nk] = nv
+            rhs[nk] = _dot(v, r, nd)
+            slots[nk] = sl
+            nk += 1
+    if nk == 0:
+        return False
+    res = rr
+    for a_ in range(nk):
+        res -= rhs[a_] * rhs[a_]
+    if res > _PRED_RES * rr:
+        return False
+    cf = np.zeros(nk)
+    for a_ in range(nk - 1, -1, -1):
+        v_ = rhs[a_]
+        for b_ in range(a_ + 1, nk):
+            v_ -= R[a_, b_] * cf[b_]
+        cf[a_] = v_ / R[a_, a_]
+        if abs(cf[a_]) > _PRED_CMAX:
+            return False
+    Sh = W[3 * head + 2]
+    for t in range(nc):
+        i = ii[t]
+        j = jj[t]
+        ux = Sh[t]
+        uy = Sh[nc + t]
+        for a_ in range(nk):
+            Sc = W[3 * slots[a_] + 2]
+            ux += cf[a_] * (Sc[t] - Sh[t])
+            uy += cf[a_] * (Sc[nc + t] - Sh[nc + t])
+        px[i, j] = ux
+        py[i, j] = uy
+    return True
+
+
+@njit(cache=True)
 def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy_hat, cs,
                    alpha, memory, tol, maxit, DX, DF, Mt, state, W, ftol=0.0):
     """Steady-rolling tangential problem TANG: Anderson-accelerated upwind marching.
@@ -688,12 +780,14 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     Workspace (kept between calls for warm starts): ``DX`` holds the ``dq`` and ``DF`` the
     ``df`` of the stored pairs (memory, >= 2 x contact elements), ``Mt`` (memory, memory) their
     Gram matrix, ``state`` = (number of stored pairs, next slot, contact-set size, contact-set
-    checksum, number of stored solves, their contact-set checksum, stored-slip flag), ``W``
-    (6, >= 2 x contact elements) the rigid slip of the last two solves, the solution of the one
-    before the last, and of the last converged solve its last iterate ``x``, the product
-    ``B x`` and the accepted tractions ``q = march(x)``; rows ``W[6:]`` cache the slip-kernel
-    spectra of the contact elements' bounding box (:func:`_box_spectra_cached`). (Smaller
-    workspaces -- 6 counters, 3 or 6 rows -- work without the stored slip or the cache.)
+    checksum, number of solves in the predictor's ring, their contact-set checksum,
+    stored-slip flag, the ring's newest entry), ``W`` (rows, >= 2 x contact elements): rows
+    ``0 .. 3 PRED_SOLVES - 1`` the predictor's ring (per solve its rigid slip in traction units
+    ``w / cs``, its bound ``g``, its solution), row ``_R_X`` the last converged solve's last
+    iterate ``x``, ``_R_BX`` the product ``B x``, ``_R_Q`` the accepted tractions
+    ``q = march(x)``; rows from ``_R_CACHE`` cache the slip-kernel spectra of the contact
+    elements' bounding box (:func:`_box_spectra_cached`). (Smaller workspaces -- 8 counters,
+    fewer rows -- work without the cache, then without the stored slip and the predictor.)
 
     The FFT products run on the bounding box of the contact elements, zero-padded to a fast
     length >= 2 n - 1 (72 x 72 instead of 80 x 80 for the 36 x 36 contact box of a 40 x 40 grid
@@ -703,12 +797,20 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     converges in a few iterations. The history is cleared when the contact set differs or the
     residual grows tenfold.
 
-    Predictor (secant in the rigid slip): when the workspace holds the last two solves on the
-    same contact set and ``px, py`` come in as the last solution ``p1`` (as in a sequence of
-    warm-started calls), the new rigid slip ``w`` is compared with the last two,
-    ``w - w1 = lam (w1 - w0) + r``; if the change continues the last one (``|r| <= 0.1 |w - w1|``,
-    ``0 < lam <= 2``) the iteration starts from ``p1 + lam (p1 - p0)``, projected onto the
-    bound, instead of ``p1``: first-order extrapolation along the path of the creepages.
+    Predictor (multi-secant in the problem data): a converged solve stores its data
+    ``d = (w / cs, g)`` on the contact elements (the rigid slip in traction units and the
+    traction bound: with the influence operator they fix the solution) and its solution in a
+    ring of the last :data:`PRED_SOLVES`. When the ring holds at least two solves on the same
+    contact set and ``px, py`` come in as the newest one's solution ``p1`` (as in a sequence of
+    warm-started calls), the change of the data is fitted by least squares with the
+    differences to the older solves, ``d - d1 = sum_k c_k (d_k - d1) + r`` (:func:`_predict`);
+    if the fit explains it (``|r|^2 <= 0.05 |d - d1|^2``, ``|c_k| <= 8``) the iteration starts
+    from ``p1 + sum_k c_k (p_k - p1)``, projected onto the bound: exact to first order in the
+    change where the solution depends smoothly on the data (a fixed adhesion/slip split), and
+    on the linear problem exact. Along a ramp this is the secant ``p1 + (p1 - p0)``; in a
+    Runge-Kutta time loop, whose stages revisit nearby states, it combines the stages (RK4
+    1 ms, 0.4 cone, 20 x 20: 4.6 -> 3.5 TANG iterations per call against the two-point secant;
+    a ring of 3 did better there than 2, 4 or 5, a bound of 0.05 better than 0.01).
     Otherwise, when ``px, py`` come in as the last converged solution ``q``, the iteration
     starts from that solve's last iterate ``x`` instead (as close to the solution: the stopping
     test bounds ``|q - x|``), whose slip for the new creepages is ``w + B x`` without an FFT
@@ -765,41 +867,34 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     elif state[2] == nc and state[3] == chk:
         nhist = min(state[0], m)
         slot = state[1] % mm
-    # rigid slip of this solve on the contact elements; predictor from the last two solves
-    wv = np.empty(n)
+    # this solve's data on the contact elements, d = (w / cs, g): rigid slip in traction units
+    # and traction bound; the incoming start p1; the multi-secant predictor (docstring)
     p1 = np.empty(n)
+    dv = np.empty(3 * nc)
     for t in range(nc):
         i = ii[t]
         j = jj[t]
-        wv[t] = wx[i, j]
-        wv[nc + t] = wy[i, j]
         p1[t] = px[i, j]
         p1[nc + t] = py[i, j]
+        dv[t] = wx[i, j] / cs
+        dv[nc + t] = wy[i, j] / cs
+        dv[n + t] = g[i, j] if bounded else 0.0
+    ring = W.shape[0] > _R_X and W.shape[1] >= n and state.shape[0] >= 8
     nsol = 0
+    head = 0
+    if ring and state[5] == chk and state[2] == nc:
+        nsol = min(state[4], PRED_SOLVES)
+        head = state[7] % PRED_SOLVES
+        if nsol >= 1:
+            # predict only from a start that is the last solution itself
+            Sl = W[3 * head + 2]
+            for t in range(n):
+                if p1[t] != Sl[t]:
+                    nsol = 0
+                    break
     predicted = False
-    if W.shape[0] >= 3 and W.shape[1] >= n and state.shape[0] >= 6 and state[5] == chk \
-            and state[2] == nc:
-        nsol = state[4]
     if nsol >= 2:
-        dd = 0.0
-        dn = 0.0
-        do = 0.0
-        for t in range(n):
-            a_ = wv[t] - W[0, t]
-            b_ = W[0, t] - W[1, t]
-            dd += a_ * a_
-            dn += a_ * b_
-            do += b_ * b_
-        if do > 0.0 and dd > 0.0:
-            lam = dn / do
-            r2 = dd - lam * dn          # |w - w1 - lam (w1 - w0)|^2
-            if 0.0 < lam <= 2.0 and r2 <= 0.01 * dd:
-                predicted = True
-                for t in range(nc):
-                    i = ii[t]
-                    j = jj[t]
-                    px[i, j] = p1[t] + lam * (p1[t] - W[2, t])
-                    py[i, j] = p1[nc + t] + lam * (p1[nc + t] - W[2, nc + t])
+        predicted = _predict(W, dv, nc, nsol, head, ii, jj, px, py)
     x = np.zeros(n)
     q = np.zeros(n)
     f = np.zeros(n)
@@ -811,24 +906,24 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     # contact set (and the predictor did not move them), start from that solve's last iterate
     # x, whose slip s(x) = w + B x it kept (W[4] = B x): the first slip needs no FFT product
     stored = False
-    haskey = W.shape[0] >= 7 and W.shape[1] >= _NHDR + _NKEY
+    haskey = W.shape[0] > _R_CACHE and W.shape[1] >= _NHDR + _NKEY
     key = _kernel_key(Bnear, cs, mx, my)
     if not predicted and haskey and W.shape[1] >= n and state.shape[0] >= 7 \
             and state[6] == 1 and state[5] == chk and state[2] == nc:
         stored = True
         for t in range(_NKEY):
-            if W[6, _NHDR + t] != key[t]:
+            if W[_R_CACHE, _NHDR + t] != key[t]:
                 stored = False
         for t in range(nc):
             i = ii[t]
             j = jj[t]
-            if px[i, j] != W[5, t] or py[i, j] != W[5, nc + t]:
+            if px[i, j] != W[_R_Q, t] or py[i, j] != W[_R_Q, nc + t]:
                 stored = False
                 break
             # x must lie within this call's bound (a changed pressure would clip it below and
             # the kept slip B x would no longer be the slip of the tractions marched from)
             # (x was projected onto the bound it was computed with: |x| = g to rounding)
-            if bounded and W[3, t] * W[3, t] + W[3, nc + t] * W[3, nc + t] \
+            if bounded and W[_R_X, t] * W[_R_X, t] + W[_R_X, nc + t] * W[_R_X, nc + t] \
                     > g[i, j] * g[i, j] * (1.0 + 1e-12):
                 stored = False
                 break
@@ -840,10 +935,10 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             for t in range(nc):
                 i = ii[t]
                 j = jj[t]
-                px[i, j] = W[3, t]
-                py[i, j] = W[3, nc + t]
-                sx[i, j] += W[4, t]
-                sy[i, j] += W[4, nc + t]
+                px[i, j] = W[_R_X, t]
+                py[i, j] = W[_R_X, nc + t]
+                sx[i, j] += W[_R_BX, t]
+                sy[i, j] += W[_R_BX, nc + t]
     if state.shape[0] >= 7:
         state[6] = 0
     _project(px, py, g, inc, bounded)
@@ -912,14 +1007,14 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                 for t in range(nc):
                     i = ii[t]
                     j = jj[t]
-                    W[3, t] = px[i, j]
-                    W[3, nc + t] = py[i, j]
-                    W[4, t] = sx[i, j] - wx[i, j]
-                    W[4, nc + t] = sy[i, j] - wy[i, j]
-                    W[5, t] = q[t]
-                    W[5, nc + t] = q[nc + t]
+                    W[_R_X, t] = px[i, j]
+                    W[_R_X, nc + t] = py[i, j]
+                    W[_R_BX, t] = sx[i, j] - wx[i, j]
+                    W[_R_BX, nc + t] = sy[i, j] - wy[i, j]
+                    W[_R_Q, t] = q[t]
+                    W[_R_Q, nc + t] = q[nc + t]
                 for t in range(_NKEY):
-                    W[6, _NHDR + t] = key[t]
+                    W[_R_CACHE, _NHDR + t] = key[t]
                 state[6] = 1
             px[:, :] = qx
             py[:, :] = qy
@@ -976,14 +1071,27 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     if state.shape[0] >= 4:
         state[2] = nc
         state[3] = chk
-    if W.shape[0] >= 3 and W.shape[1] >= n and state.shape[0] >= 6:
-        # this solve becomes the last one; its start value the solution of the one before
-        for t in range(n):
-            W[1, t] = W[0, t]
-            W[0, t] = wv[t]
-            W[2, t] = p1[t]
-        state[4] = min(nsol + 1, 2) if nsol > 0 else 1
-        state[5] = chk
+    if ring:
+        # a converged solve joins the predictor's ring (data and solution); any other empties it
+        if converged:
+            kept = min(state[4], PRED_SOLVES - 1) if state[5] == chk and state[4] > 0 else 0
+            h = (state[7] + 1) % PRED_SOLVES if kept > 0 else 0
+            Dw = W[3 * h]
+            Dg = W[3 * h + 1]
+            Sl = W[3 * h + 2]
+            for t in range(nc):
+                i = ii[t]
+                j = jj[t]
+                Dw[t] = dv[t]
+                Dw[nc + t] = dv[nc + t]
+                Dg[t] = dv[n + t]
+                Sl[t] = px[i, j]
+                Sl[nc + t] = py[i, j]
+            state[4] = kept + 1
+            state[5] = chk
+            state[7] = h
+        else:
+            state[4] = 0
     return it, rel, converged, adhesion
 
 
@@ -1114,8 +1222,8 @@ def solve_hertz_nb(a, b, fn, xi, eta, phi, mu, G, nu, margin, Bnear, An_hat, Bxx
 
 
 #: workspace sizes (:func:`workspace_shape`): int64 counters, rows of ``W``
-WS_STATE = 7
-WS_WROWS = 6 + 7
+WS_STATE = 8
+WS_WROWS = _R_CACHE + 7
 
 
 @njit(cache=True)
@@ -1141,7 +1249,7 @@ def exact_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my):
     """Stateless exact-theory totals ``(fx, fy, mz)`` of one Hertzian contact, nopython.
 
     Same signature as the other methods' ``*_totals`` kernels (for the simulation's force
-    callback): builds the influence tables for this grid and ellipse (0.04-0.3 ms at 12²-40²),
+    callback): builds the influence tables for this grid and ellipse (0.04 / 0.15 ms at 20² / 40²),
     solves NORM from Hertz's pressure and TANG from zero, default tolerances (TANG 1e-6, NORM
     1e-8), CONTACT's spin offset 1/6, margin ``max(0.1, 2/min(mx, my))``. For repeated calls
     prefer :func:`exact_totals_ws` (a kept workspace: warm start).
@@ -1177,7 +1285,7 @@ def exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, D
     :data:`TOTALS_MEMORY`) hold the last solution of this contact and are updated: NORM starts
     from the last pressure scaled to ``fn`` (the grid is scaled with a, b, so for a Hertzian gap
     it is the discrete solution up to the change of a/b), TANG from the last tractions with the
-    kept Anderson pairs and the secant predictor of :func:`tang_steady_ws`. All zeros = no
+    kept Anderson pairs and the multi-secant predictor of :func:`tang_steady_ws`. All zeros = no
     history: a cold start, the same solve as :func:`exact_totals`. The result is the discrete
     solution to the solver's tolerance whatever the start (TANG max step 1e-6 of mu p_max: the
     forces of a warm and a cold solve differ by ~1e-7 mu fn, ``make bench``'s stopping-test

@@ -89,23 +89,43 @@ def offset_tables(mx, my, dx, dy, nu, G):
 
     Neighbouring offsets share rectangle corners, so the antiderivatives are evaluated once
     per corner of the offset lattice (a quarter of the evaluations of
-    :func:`rectangle_coefficients` per offset) and combined exactly as there.
+    :func:`rectangle_coefficients` per offset) and combined exactly as there; the lattice is
+    symmetric about the origin and the antiderivatives odd or even in X and Y, so only its
+    quadrant X, Y > 0 is evaluated (another factor 4).
     """
     nk = 2 * mx + 1
     nl = 2 * my - 1
     hx = 0.5 * dx
     hy = 0.5 * dy
     # corner (ic, jc) at x = (ic - mx) dx - hx, y = (jc - (my - 1)) dy - hy
+    # The corners lie symmetrically about the origin (corner ic mirrors nk - ic, jc mirrors
+    # nl - jc) and the antiderivatives F_zz, F_xx, F_yy are odd in X and in Y, F_xy even in
+    # both (asinh is odd): one quadrant is evaluated, the other three follow by sign (the same
+    # floating-point values, a quarter of the asinh).
     Fc = np.empty((4, nk + 1, nl + 1))
-    for ic in range(nk + 1):
+    for ic in range(mx + 1, nk + 1):
         X = (ic - mx) * dx - hx
-        for jc in range(nl + 1):
+        ir = nk - ic
+        for jc in range(my, nl + 1):
             Y = (jc - (my - 1)) * dy - hy
+            jr = nl - jc
             fzz, fxx, fxy, fyy = _corner(X, Y, nu)
             Fc[0, ic, jc] = fzz
             Fc[1, ic, jc] = fxx
             Fc[2, ic, jc] = fxy
             Fc[3, ic, jc] = fyy
+            Fc[0, ir, jc] = -fzz
+            Fc[1, ir, jc] = -fxx
+            Fc[2, ir, jc] = fxy
+            Fc[3, ir, jc] = -fyy
+            Fc[0, ic, jr] = -fzz
+            Fc[1, ic, jr] = -fxx
+            Fc[2, ic, jr] = fxy
+            Fc[3, ic, jr] = -fyy
+            Fc[0, ir, jr] = fzz
+            Fc[1, ir, jr] = fxx
+            Fc[2, ir, jr] = fxy
+            Fc[3, ir, jr] = fyy
     A = np.empty((4, nk, nl))
     f = 1.0 / (math.pi * G)
     for c in range(4):
