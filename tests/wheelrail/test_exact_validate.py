@@ -447,9 +447,10 @@ def test_cij_limit_independent_of_element_shape():
     0.25``; 2026-12-14: C22 12.9526 +- 0.0061 (10:1, m <= 256), 12.9513 +- 0.0027 (3.3:1),
     12.9524 +- 0.0009 (1:1, m_eff <= 379): the +1.19 % against Table E.3 is no artefact of the
     element shape). 0.1 %: a tenth of the 1 % acceptance and a quarter of the +-0.39 % that the
-    table's three digits resolve at 12.8; the reduced grids here differ by <= 0.02 %. A shape-
-    dependent limit (an inconsistent upwind difference or influence coefficient for dx != dy)
-    fails it: the two shapes' finite-grid values differ by 1 % at m_eff = 64."""
+    table's three digits resolve at 12.8; the reduced grids here give C11 11.7868 / 11.7855,
+    C22 12.9511 / 12.9518 (<= 0.02 %). A shape-dependent limit (an inconsistent upwind
+    difference or influence coefficient for dx != dy) fails it: the two shapes' finite-grid
+    values differ by 1.5-1.6 % at m_eff = 64 and approach the limit from opposite sides."""
     st = cij_shape_study(0.25, 10.0, families=_SHAPE_TEST)
     for k in (0, 1):
         v_long, v_square = st[0]["fits1"][k][0], st[1]["fits1"][k][0]
