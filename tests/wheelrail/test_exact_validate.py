@@ -187,7 +187,8 @@ _NAMES = ("C11", "C22", "C23", "C33")
 # docs/validation/exact.md): the test stays strict and is expected to fail there.
 # C33 at a/b = 5 and 10 was here until the nu-interpolation of wheelrail.kalker was corrected
 # (1/C -> C for C33; see test_creepage_coefficients_at_a_tabulated_nu below and the record).
-_DISAGREE = {(10.0, 1): "converged C22 1.20 % above the table value (translation-averaged fit)"}
+_DISAGREE = {(10.0, 1): "converged C22 1.20 % above the table value (translation-averaged fit; "
+                        "the same limit for 10:1 and square elements, cij_shape_study)"}
 
 
 @functools.lru_cache(maxsize=None)
@@ -259,7 +260,8 @@ def test_creepage_coefficients_grid_converged(ab, k):
 _TAB_025 = {5.0: (7.78, 8.14, 6.63, 0.601), 10.0: (11.7, 12.8, 14.6, 0.526)}
 # converged values more than 1 % from this column (docs/validation/exact.md): strict xfail
 _DISAGREE_025 = {(10.0, 1): "converged C22 1.19 % above the table's printed 12.8 (fit standard "
-                            "error 0.05 %; 0.80 % above 12.85, the top of what 12.8 stands for)"}
+                            "error 0.05 %; 0.80 % above 12.85, the top of what 12.8 stands for; "
+                            "12.952 +- 0.001 on square elements too, cij_shape_study)"}
 
 
 def _cij_rows_025():
