@@ -30,13 +30,14 @@ import numpy as np
 from numba import njit
 
 from sim import coupling, runner, scenario
+from wheelrail.exact import _kernels as _xk
 
 SCN = pathlib.Path(__file__).resolve().parents[1] / "sim" / "scenarios" / "study_cone_0.40.toml"
 SETUPS = (("RK4", 2.5e-4), ("RK4", 1e-3), ("RK4", 2e-3), ("Euler", 5e-4), ("Euler", 1e-3))
 SIM_S = 1.0
 
 
-@njit(cache=True)
+@njit   # not cached: see _replay
 def _loop(qpos, qvel, qfrc, ud, n):
     s = 0
     for _ in range(n):
@@ -164,6 +165,77 @@ def options_table(dt: float = 2e-3, rounds: int = 5) -> list[str]:
     return out
 
 
+# Not cached (unlike kernels): numba's cache of a caller does not notice changes in its callees'
+# files, and a benchmark must time the current kernels.
+@njit
+def _replay(X, mu, G, nu, m, its):
+    """Solve the recorded contact inputs X[contact, call] = (a, b, fn, xi, eta, phi) in call
+    order through ``exact_totals_ws``, one workspace per contact, as the callback does; the
+    TANG iterations of every call (workspace counter 8) into ``its``."""
+    nc, n, _ = X.shape
+    ws = []
+    for c in range(nc):
+        ws.append((np.zeros((m, m)), np.zeros((m, m)), np.zeros((m, m)),
+                   _xk.new_workspace(m, m, _xk.TOTALS_MEMORY)))
+    s = 0.0
+    for t in range(n):
+        for c in range(nc):
+            pn, px, py, w5 = ws[c]
+            DX, DF, Mt, st, W = w5
+            fx, fy, mz = _xk.exact_totals_ws(X[c, t, 0], X[c, t, 1], X[c, t, 2], X[c, t, 3],
+                                           X[c, t, 4], X[c, t, 5], mu, G, nu, m, m, pn, px, py,
+                                           DX, DF, Mt, st, W)
+            its[c, t] = st[8] if X[c, t, 2] > 0.0 else -1
+            s += fx
+    return s
+
+
+def replay_table(sim_s: float = 0.6, dt: float = 1e-3, grid: int = 20) -> list[str]:
+    """The exact solver's calls of an RK4 run, recorded and replayed without MuJoCo: time per
+    call and TANG iterations by Runge-Kutta stage (module doc of the solver's predictor)."""
+    if not coupling.HAVE_EXACT:
+        return []
+    scn = scenario.load(SCN).replace(method="exact", integrator="RK4", timestep=dt,
+                                     grid=(grid, grid)).validate()
+    sim = runner.prepare(scn)
+    m, d = sim.model, sim.data
+    rec = []
+
+    def cb(m_, d_):   # the installed callback's work, plus a copy of the contact inputs
+        coupling.kernel(d_.qpos, d_.qvel, d_.qfrc_passive, d_.userdata, True)
+        rec.append(coupling.outputs(d_.userdata)[:, :, :, :6].copy())
+
+    mujoco.set_mjcb_passive(cb)
+    try:
+        mujoco.mj_step(m, d, nstep=int(round(sim_s / dt)))
+    finally:
+        mujoco.set_mjcb_passive(None)
+    R = np.array(rec)                                    # (call, w, s, k, field)
+    X = np.ascontiguousarray(np.moveaxis(R.reshape(R.shape[0], -1, 6), 1, 0))
+    X = X[(X[:, :, 2] > 0.0).any(axis=1)]
+    ud = d.userdata
+    args = (float(ud[coupling.H_MU]), float(ud[coupling.H_G]), float(ud[coupling.H_NU]), grid)
+    its = np.zeros(X.shape[:2], dtype=np.int64)
+    _replay(X[:, :4], *args, its[:, :4])                 # JIT warm-up, not timed
+    times = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        _replay(X, *args, its)
+        times.append(time.perf_counter() - t0)
+    loaded = its >= 0
+    ncall = int(loaded.sum())
+    stage = [its[:, k::4][loaded[:, k::4]].mean() for k in range(4)]
+    return ["\n### Exact solver calls of an RK4 run, replayed\n",
+            f"The callback's {ncall} exact-solver calls of {sim_s:g} s of the run above (RK4 "
+            f"{1e3 * dt:g} ms, {grid}x{grid}, {X.shape[0]} loaded contacts), recorded and solved "
+            "again in call order through `exact_totals_ws` (one workspace per contact, as in the "
+            "callback; no MuJoCo): the cost of the solver alone.\n",
+            "| time per call (median of 3) | TANG iterations per call | by RK stage 1 / 2 / 3 / 4 |",
+            "|---:|---:|---|",
+            f"| {1e6 * statistics.median(times) / ncall:.0f} µs | {its[loaded].mean():.2f} | "
+            + " / ".join(f"{v:.2f}" for v in stage) + " |"]
+
+
 def run() -> str:
     methods = ["linear", "fastsim", "fastsim-elliptic"] + (["exact"] if coupling.HAVE_EXACT else [])
     rows = []
@@ -223,6 +295,7 @@ def run() -> str:
                    f"({best['integrator']}, dt = {1e3 * best['dt']:g} ms; aim: 20x). The last column is "
                    "the growth rate of a 1.5 s run against RK4 0.25 ms: the fast Euler set-ups are "
                    "first-order and visibly off; see docs/validation/vehicle.md (time-step study).")
+    out += replay_table()
     out += options_table()
     return "\n".join(out) + "\n"
 

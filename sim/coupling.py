@@ -69,6 +69,13 @@ def _invalidate_stale_cache() -> None:
     for f in files:
         h.update(f.read_bytes())
     cache = pathlib.Path(__file__).resolve().parent / "__pycache__"
+    if numba.config.CACHE_DIR:   # NUMBA_CACHE_DIR moves numba's cache of this file there
+        try:
+            from numba.core.caching import UserProvidedCacheLocator
+            cache = pathlib.Path(numba.config.CACHE_DIR) / \
+                UserProvidedCacheLocator.get_suitable_cache_subpath(__file__)
+        except Exception:  # pragma: no cover - another numba: its own cache handling applies
+            return
     stamp = cache / "coupling.kernels.sha256"
     digest = h.hexdigest()
     try:
@@ -76,7 +83,7 @@ def _invalidate_stale_cache() -> None:
             return
         for f in cache.glob("coupling.*.nb[ic]"):
             f.unlink()
-        cache.mkdir(exist_ok=True)
+        cache.mkdir(parents=True, exist_ok=True)
         stamp.write_text(digest)
     except OSError:  # read-only tree: numba then falls back to its own cache handling
         pass

@@ -130,12 +130,10 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
     pad = np.zeros((2 * mx, 2 * my))
     t = np.zeros((mx, my))
     pold = np.empty((mx, my))
-    # real-space normal coefficients by offset (k + mx - 1, l + my - 1), scaled by cn
-    Kc = np.fft.irfft2(An_hat, (2 * mx, 2 * my))
+    # real-space normal coefficients by offset (k + mx - 1, l + my - 1), scaled by cn: formed
+    # when first needed (a warm start often needs none)
     Koff = np.empty((2 * mx - 1, 2 * my - 1))
-    for k in range(-(mx - 1), mx):
-        for l in range(-(my - 1), my):
-            Koff[k + mx - 1, l + my - 1] = Kc[k % (2 * mx), l % (2 * my)] * cn
+    have_koff = False
     nmax = max(8, (mx * my) // 64)
     ci = np.empty(mx * my, dtype=np.int64)
     cj = np.empty(mx * my, dtype=np.int64)
@@ -241,6 +239,12 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
             for i in range(mx):
                 for j in range(my):
                     u[i, j] -= tau * r[i, j]
+            if ncorr > 0 and not have_koff:
+                Kc = np.fft.irfft2(An_hat, (2 * mx, 2 * my))
+                for k in range(-(mx - 1), mx):
+                    for l in range(-(my - 1), my):
+                        Koff[k + mx - 1, l + my - 1] = Kc[k % (2 * mx), l % (2 * my)] * cn
+                have_koff = True
             _add_sources(u, ci, cj, cv, ncorr, Koff, mx, my)
             if fac != 1.0:
                 u *= fac
@@ -251,7 +255,7 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
             for j in range(my):
                 dsum += abs(p[i, j] - pold[i, j])
         err = dsum / psum
-        if err <= tol and it > 1:
+        if err <= tol:
             break
     return delta, it, err
 
@@ -683,7 +687,7 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
     for t in range(nc):
         r[n + t] = dv[n + t] - Gh[t]
     rr = _dot(r, r, nd)
-    if not rr > 0.0:
+    if not (rr > 0.0 and math.isfinite(rr)):
         return False
     k = nsol - 1
     Q = np.empty((k, nd))
@@ -719,7 +723,7 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
     res = rr
     for a_ in range(nk):
         res -= rhs[a_] * rhs[a_]
-    if res > _PRED_RES * rr:
+    if not res <= _PRED_RES * rr:
         return False
     cf = np.zeros(nk)
     for a_ in range(nk - 1, -1, -1):
@@ -727,7 +731,7 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
         for b_ in range(a_ + 1, nk):
             v_ -= R[a_, b_] * cf[b_]
         cf[a_] = v_ / R[a_, a_]
-        if abs(cf[a_]) > _PRED_CMAX:
+        if not abs(cf[a_]) <= _PRED_CMAX:
             return False
     Sh = W[3 * head + 2]
     for t in range(nc):
@@ -780,14 +784,17 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     Workspace (kept between calls for warm starts): ``DX`` holds the ``dq`` and ``DF`` the
     ``df`` of the stored pairs (memory, >= 2 x contact elements), ``Mt`` (memory, memory) their
     Gram matrix, ``state`` = (number of stored pairs, next slot, contact-set size, contact-set
-    checksum, number of solves in the predictor's ring, their contact-set checksum,
-    stored-slip flag, the ring's newest entry), ``W`` (rows, >= 2 x contact elements): rows
+    checksum, number of solves in the predictor's ring, their key (contact set and whether the
+    bound applies; also the stored slip's), stored-slip flag, the ring's newest entry, and
+    (diagnostic, with 9 counters) the iterations of the last solve), ``W`` (rows, >= 2 x contact elements): rows
     ``0 .. 3 PRED_SOLVES - 1`` the predictor's ring (per solve its rigid slip in traction units
     ``w / cs``, its bound ``g``, its solution), row ``_R_X`` the last converged solve's last
     iterate ``x``, ``_R_BX`` the product ``B x``, ``_R_Q`` the accepted tractions
     ``q = march(x)``; rows from ``_R_CACHE`` cache the slip-kernel spectra of the contact
-    elements' bounding box (:func:`_box_spectra_cached`). (Smaller workspaces -- 8 counters,
-    fewer rows -- work without the cache, then without the stored slip and the predictor.)
+    elements' bounding box (:func:`_box_spectra_cached`). (Smaller workspaces work with less:
+    with at most ``_R_CACHE`` rows without the cache and the stored slip, whose kernel key sits
+    in the first cache row; with at most ``_R_X`` rows or fewer than 8 counters without the
+    predictor too.)
 
     The FFT products run on the bounding box of the contact elements, zero-padded to a fast
     length >= 2 n - 1 (72 x 72 instead of 80 x 80 for the 36 x 36 contact box of a 40 x 40 grid
@@ -807,7 +814,8 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     if the fit explains it (``|r|^2 <= 0.05 |d - d1|^2``, ``|c_k| <= 8``) the iteration starts
     from ``p1 + sum_k c_k (p_k - p1)``, projected onto the bound: exact to first order in the
     change where the solution depends smoothly on the data (a fixed adhesion/slip split), and
-    on the linear problem exact. Along a ramp this is the secant ``p1 + (p1 - p0)``; in a
+    exact on the linear problem when the change lies in the span of the stored ones (up to the
+    accepted residual otherwise). Along a ramp this is the secant ``p1 + (p1 - p0)``; in a
     Runge-Kutta time loop, whose stages revisit nearby states, it combines the stages (RK4
     1 ms, 0.4 cone, 20 x 20: 4.6 -> 3.5 TANG iterations per call against the two-point secant;
     a ring of 3 did better there than 2, 4 or 5, a bound of 0.05 better than 0.01).
@@ -880,9 +888,11 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         dv[nc + t] = wy[i, j] / cs
         dv[n + t] = g[i, j] if bounded else 0.0
     ring = W.shape[0] > _R_X and W.shape[1] >= n and state.shape[0] >= 8
+    # the ring's and the stored slip's key: contact set and whether the bound applies
+    rchk = 2 * chk + (1 if bounded else 0)
     nsol = 0
     head = 0
-    if ring and state[5] == chk and state[2] == nc:
+    if ring and state[5] == rchk and state[2] == nc:
         nsol = min(state[4], PRED_SOLVES)
         head = state[7] % PRED_SOLVES
         if nsol >= 1:
@@ -904,12 +914,12 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     rhsold = np.zeros(mm)
     # stored slip: when px, py come in as the last solution q of a converged solve on the same
     # contact set (and the predictor did not move them), start from that solve's last iterate
-    # x, whose slip s(x) = w + B x it kept (W[4] = B x): the first slip needs no FFT product
+    # x, whose slip s(x) = w + B x it kept (W[_R_BX] = B x): the first slip needs no FFT product
     stored = False
     haskey = W.shape[0] > _R_CACHE and W.shape[1] >= _NHDR + _NKEY
     key = _kernel_key(Bnear, cs, mx, my)
-    if not predicted and haskey and W.shape[1] >= n and state.shape[0] >= 7 \
-            and state[6] == 1 and state[5] == chk and state[2] == nc:
+    if not predicted and haskey and W.shape[1] >= n and state.shape[0] >= 8 \
+            and state[6] == 1 and state[5] == rchk and state[2] == nc:
         stored = True
         for t in range(_NKEY):
             if W[_R_CACHE, _NHDR + t] != key[t]:
@@ -939,7 +949,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                 py[i, j] = W[_R_X, nc + t]
                 sx[i, j] += W[_R_BX, t]
                 sy[i, j] += W[_R_BX, nc + t]
-    if state.shape[0] >= 7:
+    if state.shape[0] >= 8:
         state[6] = 0
     _project(px, py, g, inc, bounded)
     gmax = 0.0
@@ -1002,7 +1012,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             best = rel
         if rel <= tol or frel <= ftol:
             converged = True
-            if haskey and W.shape[1] >= n and state.shape[0] >= 7:
+            if haskey and W.shape[1] >= n and state.shape[0] >= 8:
                 # keep this iterate x, its B x and the accepted q for the next warm start
                 for t in range(nc):
                     i = ii[t]
@@ -1074,7 +1084,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     if ring:
         # a converged solve joins the predictor's ring (data and solution); any other empties it
         if converged:
-            kept = min(state[4], PRED_SOLVES - 1) if state[5] == chk and state[4] > 0 else 0
+            kept = min(state[4], PRED_SOLVES - 1) if state[5] == rchk and state[4] > 0 else 0
             h = (state[7] + 1) % PRED_SOLVES if kept > 0 else 0
             Dw = W[3 * h]
             Dg = W[3 * h + 1]
@@ -1088,10 +1098,12 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                 Sl[t] = px[i, j]
                 Sl[nc + t] = py[i, j]
             state[4] = kept + 1
-            state[5] = chk
+            state[5] = rchk
             state[7] = h
         else:
             state[4] = 0
+    if state.shape[0] >= 9:
+        state[8] = it
     return it, rel, converged, adhesion
 
 
@@ -1222,7 +1234,7 @@ def solve_hertz_nb(a, b, fn, xi, eta, phi, mu, G, nu, margin, Bnear, An_hat, Bxx
 
 
 #: workspace sizes (:func:`workspace_shape`): int64 counters, rows of ``W``
-WS_STATE = 8
+WS_STATE = 9
 WS_WROWS = _R_CACHE + 7
 
 

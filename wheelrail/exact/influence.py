@@ -100,8 +100,8 @@ def offset_tables(mx, my, dx, dy, nu, G):
     # corner (ic, jc) at x = (ic - mx) dx - hx, y = (jc - (my - 1)) dy - hy
     # The corners lie symmetrically about the origin (corner ic mirrors nk - ic, jc mirrors
     # nl - jc) and the antiderivatives F_zz, F_xx, F_yy are odd in X and in Y, F_xy even in
-    # both (asinh is odd): one quadrant is evaluated, the other three follow by sign (the same
-    # floating-point values, a quarter of the asinh).
+    # both (asinh is odd): one quadrant is evaluated, the other three are exactly +- its values
+    # (a quarter of the asinh).
     Fc = np.empty((4, nk + 1, nl + 1))
     for ic in range(mx + 1, nk + 1):
         X = (ic - mx) * dx - hx
