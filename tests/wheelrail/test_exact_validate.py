@@ -62,29 +62,14 @@ AVG_AB = (5.0, 10.0)
 
 def cij_shifted(solver, ab, m, shift, margin=0.1):
     """(C11, C22, C23, C33) on the m x m grid over the ellipse's box (``margin``) translated
-    by ``shift`` = (sx, sy) elements; Hertz pressure at the element centres, spin unshifted."""
-    from wheelrail.exact.solver import Grid, _hertz_pressure
-    G = solver.G
-    c = 5e-3
-    a, b = c * math.sqrt(ab), c / math.sqrt(ab)
-    hx, hy = (1 + margin) * a, (1 + margin) * b
-    dx, dy = 2 * hx / m, 2 * hy / m
-    ox, oy = shift[0] * dx, shift[1] * dy
-    g = Grid.from_bounds(-hx + ox, hx + ox, -hy + oy, hy + oy, m, m)
-    pn = _hertz_pressure(g, a, b, 50e3)
-    eps = 1e-6
-    k = dict(mu=math.inf, maxit=20000, tol=1e-10, spin_shift=0.0)
-    r1 = solver.solve_tangential(g, pn, eps, 0, 0, **k)
-    r2 = solver.solve_tangential(g, pn, 0, eps, 0, **k)
-    r3 = solver.solve_tangential(g, pn, 0, 0, eps / c, **k)
-    return np.array([-r1.fx / (G * a * b * eps), -r2.fy / (G * a * b * eps),
-                     -r3.fy / (G * c ** 3 * eps / c), -r3.mz / (G * c ** 4 * eps / c)])
+    by ``shift`` = (sx, sy) elements; Hertz pressure at the element centres, spin unshifted
+    (:func:`cij_shifted_rect` with mx = my = m)."""
+    return cij_shifted_rect(solver, ab, m, m, shift, margin)
 
 
 def cij_translation_mean(solver, ab, m, shifts=SHIFTS):
     """(mean, standard error) of (C11, C22, C23, C33) on m x m grids over the translations."""
-    v = np.array([cij_shifted(solver, ab, m, sh) for sh in shifts])
-    return v.mean(axis=0), v.std(axis=0, ddof=1) / math.sqrt(len(shifts))
+    return cij_translation_mean_rect(solver, ab, m, m, shifts)
 
 
 def fit_first_order(ms, means, ses):
@@ -333,8 +318,7 @@ SHAPE_STUDY = {10.0: ((1, (64, 96, 128, 192, 256)), (3, (36, 54, 72, 108, 144)),
 
 def cij_shifted_rect(solver, ab, mx, my, shift, margin=0.1):
     """(C11, C22, C23, C33) on an mx x my grid over the ellipse's box (``margin``) translated
-    by ``shift`` = (sx, sy) elements; Hertz pressure at the element centres, spin unshifted.
-    ``cij_shifted(solver, ab, m, shift)`` is the case mx = my = m."""
+    by ``shift`` = (sx, sy) elements; Hertz pressure at the element centres, spin unshifted."""
     from wheelrail.exact.solver import Grid, _hertz_pressure
     G = solver.G
     c = 5e-3
