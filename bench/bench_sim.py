@@ -13,6 +13,9 @@ at one state would converge at once, so its split is taken the other way round: 
 = wall minus the FASTSIM row's MuJoCo step and geometry at the same set-up (marked †). One row
 repeats RK4 1 ms with ``exact_warm=False`` (every call from zero, as before), side by side.
 
+A replay (:func:`replay_table`) records the exact solver's calls of 0.6 s of the RK4 1 ms run
+and solves them again without MuJoCo: time per call and TANG iterations by RK stage.
+
 A second table (:func:`options_table`) times MuJoCo's numerical options on the same scene at RK4
 2 ms: each option set is applied to the built model, all sets are stepped side by side (1 s
 simulated per round, best of the rounds), and the growth rate of a 1.5 s run is compared with
@@ -192,7 +195,8 @@ def _replay(X, mu, G, nu, m, its):
 
 def replay_table(sim_s: float = 0.6, dt: float = 1e-3, grid: int = 20) -> list[str]:
     """The exact solver's calls of an RK4 run, recorded and replayed without MuJoCo: time per
-    call and TANG iterations by Runge-Kutta stage (module doc of the solver's predictor)."""
+    call and TANG iterations by Runge-Kutta stage (the stages are what the solver's predictor
+    in ``wheelrail.exact._kernels.tang_steady_ws`` has to follow)."""
     if not coupling.HAVE_EXACT:
         return []
     scn = scenario.load(SCN).replace(method="exact", integrator="RK4", timestep=dt,
