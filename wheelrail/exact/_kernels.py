@@ -551,11 +551,11 @@ PRED_SOLVES = 3
 _PRED_RES = 0.05
 _PRED_CMAX = 8.0
 #: rows of the workspace ``W``: the predictor's ring, then the last converged solve's iterate
-#: x, its product B x and its accepted tractions q, then the cached box spectra
+#: x and its product B x (its accepted tractions are the ring's newest solution), then the
+#: cached box spectra
 _R_X = 3 * PRED_SOLVES
 _R_BX = _R_X + 1
-_R_Q = _R_X + 2
-_R_CACHE = _R_X + 3
+_R_CACHE = _R_X + 2
 
 
 @njit(cache=True)
@@ -789,8 +789,8 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     (diagnostic, with 9 counters) the iterations of the last solve), ``W`` (rows, >= 2 x contact elements): rows
     ``0 .. 3 PRED_SOLVES - 1`` the predictor's ring (per solve its rigid slip in traction units
     ``w / cs``, its bound ``g``, its solution), row ``_R_X`` the last converged solve's last
-    iterate ``x``, ``_R_BX`` the product ``B x``, ``_R_Q`` the accepted tractions
-    ``q = march(x)``; rows from ``_R_CACHE`` cache the slip-kernel spectra of the contact
+    iterate ``x`` and ``_R_BX`` the product ``B x`` (its accepted tractions ``q = march(x)``
+    are the ring's newest solution); rows from ``_R_CACHE`` cache the slip-kernel spectra of the contact
     elements' bounding box (:func:`_box_spectra_cached`). (Smaller workspaces work with less:
     with at most ``_R_CACHE`` rows without the cache and the stored slip, whose kernel key sits
     in the first cache row; with at most ``_R_X`` rows or fewer than 8 counters without the
@@ -890,18 +890,21 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     ring = W.shape[0] > _R_X and W.shape[1] >= n and state.shape[0] >= 8
     # the ring's and the stored slip's key: contact set and whether the bound applies
     rchk = 2 * chk + (1 if bounded else 0)
+    # does the start come in as the newest solution of the ring (same contact set and bound)?
+    # Only then may the predictor or the stored slip replace it.
+    fromlast = False
     nsol = 0
     head = 0
-    if ring and state[5] == rchk and state[2] == nc:
-        nsol = min(state[4], PRED_SOLVES)
+    if ring and state[5] == rchk and state[2] == nc and state[4] >= 1:
         head = state[7] % PRED_SOLVES
-        if nsol >= 1:
-            # predict only from a start that is the last solution itself
-            Sl = W[3 * head + 2]
-            for t in range(n):
-                if p1[t] != Sl[t]:
-                    nsol = 0
-                    break
+        Sl = W[3 * head + 2]
+        fromlast = True
+        for t in range(n):
+            if p1[t] != Sl[t]:
+                fromlast = False
+                break
+        if fromlast:
+            nsol = min(state[4], PRED_SOLVES)
     predicted = False
     if nsol >= 2:
         predicted = _predict(W, dv, nc, nsol, head, ii, jj, px, py)
@@ -913,13 +916,12 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     rhs = np.zeros(mm)
     rhsold = np.zeros(mm)
     # stored slip: when px, py come in as the last solution q of a converged solve on the same
-    # contact set (and the predictor did not move them), start from that solve's last iterate
+    # contact set (the ring's newest; the predictor did not move them), start from its last iterate
     # x, whose slip s(x) = w + B x it kept (W[_R_BX] = B x): the first slip needs no FFT product
     stored = False
     haskey = W.shape[0] > _R_CACHE and W.shape[1] >= _NHDR + _NKEY
     key = _kernel_key(Bnear, cs, mx, my)
-    if not predicted and haskey and W.shape[1] >= n and state.shape[0] >= 8 \
-            and state[6] == 1 and state[5] == rchk and state[2] == nc:
+    if not predicted and haskey and fromlast and state[6] == 1:
         stored = True
         for t in range(_NKEY):
             if W[_R_CACHE, _NHDR + t] != key[t]:
@@ -927,9 +929,6 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         for t in range(nc):
             i = ii[t]
             j = jj[t]
-            if px[i, j] != W[_R_Q, t] or py[i, j] != W[_R_Q, nc + t]:
-                stored = False
-                break
             # x must lie within this call's bound (a changed pressure would clip it below and
             # the kept slip B x would no longer be the slip of the tractions marched from)
             # (x was projected onto the bound it was computed with: |x| = g to rounding)
@@ -1013,7 +1012,8 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         if rel <= tol or frel <= ftol:
             converged = True
             if haskey and W.shape[1] >= n and state.shape[0] >= 8:
-                # keep this iterate x, its B x and the accepted q for the next warm start
+                # keep this iterate x and its B x for the next warm start (the accepted q
+                # joins the ring below)
                 for t in range(nc):
                     i = ii[t]
                     j = jj[t]
@@ -1021,8 +1021,6 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                     W[_R_X, nc + t] = py[i, j]
                     W[_R_BX, t] = sx[i, j] - wx[i, j]
                     W[_R_BX, nc + t] = sy[i, j] - wy[i, j]
-                    W[_R_Q, t] = q[t]
-                    W[_R_Q, nc + t] = q[nc + t]
                 for t in range(_NKEY):
                     W[_R_CACHE, _NHDR + t] = key[t]
                 state[6] = 1
