@@ -169,6 +169,79 @@ def test_time_loop_workspace_sequence_matches_cold_solves(solver, grid):
         assert np.abs(pn - ref.pn).max() <= 1e-6 * ref.pn.max(), label
 
 
+def _lu(rng, lo, hi):
+    return float(np.exp(rng.uniform(np.log(lo), np.log(hi))))
+
+
+def _random_state(rng):
+    """a/b log-uniform in [0.05, 20], fn in [1 N, 200 kN], mu in [0.05, 1], creepage magnitudes
+    log-uniform in [1e-6, 0.05] and spin in [1e-3, 20] 1/m with random signs, some zero."""
+    def signed(lo, hi):
+        return 0.0 if rng.random() < 0.2 else float(rng.choice([-1.0, 1.0])) * _lu(rng, lo, hi)
+    st = dict(ratio=_lu(rng, 0.05, 20.0), fn=_lu(rng, 1.0, 2e5), mu=float(rng.uniform(0.05, 1.0)),
+              xi=signed(1e-6, 0.05), eta=signed(1e-6, 0.05), phi=signed(1e-3, 20.0))
+    if rng.random() < 0.25:                       # pure spin
+        st.update(xi=0.0, eta=0.0, phi=float(rng.choice([-1.0, 1.0])) * _lu(rng, 1e-3, 20.0))
+    return st
+
+
+def test_random_cold_sweep(solver):
+    rng = np.random.default_rng(20261214)
+    for k in range(40):
+        st = _random_state(rng)
+        grid = (int(rng.integers(10, 41)), int(rng.integers(10, 41)))
+        a, b, fn, xi, eta, phi, mu = _state(st)
+        r = solver.solve_hertz(a, b, fn, xi, eta, phi, mu=mu, grid=grid)
+        ref = solver.solve_hertz(a, b, fn, xi, eta, phi, mu=mu, grid=grid, **REF)
+        assert r.converged, (k, st, grid)
+        _check(r, ref, mu, fn)
+
+
+def test_random_walk_with_jumps_through_the_time_loop_workspace(solver):
+    """80 calls of one contact through exact_totals_ws: small steps, repeated and revisited
+    inputs, and jumps (sign flips, mu x 0.2, fn x 0.1 with the Hertz scaling of a, b, a/b x 3,
+    a new random state)."""
+    rng = np.random.default_rng(314)
+    grid = (16, 24)
+    mx, my = grid
+    pn, px, py = np.zeros(grid), np.zeros(grid), np.zeros(grid)
+    ws = K.new_workspace(mx, my, K.TOTALS_MEMORY)
+    G, nu = solver.G, solver.nu
+    st = _random_state(rng)
+    seen = [dict(st)]
+    for k in range(80):
+        u = rng.random()
+        if u < 0.5:
+            for c in ("xi", "eta", "phi"):
+                st[c] = st[c] * (1.0 + 1e-3 * rng.normal()) + 1e-7 * rng.normal()
+        elif u < 0.6:
+            st = dict(seen[int(rng.integers(0, len(seen)))])
+        elif u < 0.65:
+            pass                                     # the same input again
+        else:
+            j = int(rng.integers(0, 6))
+            if j == 0:
+                st.update(xi=-st["xi"], eta=-st["eta"], phi=-st["phi"])
+            elif j == 1:
+                st["mu"] = max(0.05, 0.2 * st["mu"])
+            elif j == 2:
+                st["fn"] = max(1.0, 0.1 * st["fn"])
+            elif j == 3:
+                st["ratio"] = min(20.0, max(0.05, st["ratio"] * float(rng.choice([1 / 3, 3]))))
+            elif j == 4:
+                st["mu"] = min(1.0, 5.0 * st["mu"])
+            else:
+                st = _random_state(rng)
+        seen = (seen + [dict(st)])[-4:]
+        a, b, fn, xi, eta, phi, mu = _state(st)
+        fx, fy, mz = K.exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py,
+                                       *ws)
+        ref = solver.solve_hertz(a, b, fn, xi, eta, phi, mu=mu, grid=grid, **REF)
+        assert np.isfinite([fx, fy, mz]).all(), (k, st)
+        assert math.hypot(fx, fy) <= mu * fn * (1.0 + 1e-9), (k, st)
+        assert math.hypot(fx - ref.fx, fy - ref.fy) <= FORCE_TOL * mu * fn, (k, st)
+
+
 def test_non_convergence_raises_or_is_flagged_as_documented(solver):
     a, b = _ab(1.5)
     args = (a, b, 8e4, 1e-3, 1e-3, 0.5)
