@@ -30,7 +30,7 @@ from . import analysis, coupling
 from .scenario import Scenario
 
 CONTACT_FIELDS = ("a", "b", "fn", "xi", "eta", "phi", "fx", "fy", "mz", "gamma", "r", "yr", "delta")
-HIDDEN_FIELDS = ("fn", "fx", "fy", "gamma", "delta")
+HIDDEN_FIELDS = CONTACT_FIELDS     # the hidden third point logs what the slots log (viz.rerun_log)
 
 
 @dataclasses.dataclass
