@@ -27,8 +27,13 @@ Entities (timeline ``sim_time``, a duration in simulated seconds)::
     patches/<contact>/traction        Arrows2D (px, py) at the element centres (scaled, see below)
 
 ``<contact>`` is ``<front|rear>_<left|right>_<tread|flange>`` for index [wheelset, side, point]
-of the schema (e.g. ``rear_right_tread`` = [1, 1, 0], the study's right rear wheel). A contact is
-logged when its ``fn`` is positive at some logged step (NaN = no contact point).
+of the schema (e.g. ``rear_right_tread`` = [1, 1, 0], the study's right rear wheel), and
+``<front|rear>_<left|right>_hidden`` (point index 2 here) for the third contact of a wheel that
+the table's two slots hide at a branch jump (docs/conventions.md, "Branches"), read from the
+schema's ``<field>_hidden`` arrays [t, wheelset, side]. A contact is logged when its ``fn`` is
+positive at some logged step (NaN = no contact point); each logs the entities whose fields the
+timeseries has (a run without ``a_hidden`` ... gets only the hidden ``fn``, ``force`` and
+``geometry`` entities it has fields for).
 
 The 2D patch views draw the rolling direction ``x`` to the right and the lateral ``y`` (left of
 ``x``, docs/conventions.md) **up**; Rerun's 2D y axis points down, so 2D positions are
@@ -48,7 +53,9 @@ import rerun.blueprint as rrb
 
 WHEELSETS = ("front", "rear")
 SIDES = ("left", "right")
-POINTS = ("tread", "flange")
+#: point index 2 is the hidden third contact of a wheel (``<field>_hidden`` arrays)
+POINTS = ("tread", "flange", "hidden")
+HIDDEN = 2
 TIMELINE = "sim_time"
 #: Arrow length (mm) of a traction equal to mu * p0 of the most loaded logged patch.
 TRACTION_ARROW_MM = 3.0
@@ -77,14 +84,25 @@ def _scalars(rec, path, t, values, names):
     rec.log(path, rr.SeriesLines(names=list(names)), static=True)
 
 
+def _series(ts, key, w, s, p, idx=slice(None)):
+    """Samples ``idx`` of field ``key`` of contact [w, s, p] (p = HIDDEN: ``key_hidden``[:, w, s]),
+    or None when the timeseries lacks it."""
+    if p == HIDDEN:
+        k = key + "_hidden"
+        return np.asarray(ts[k])[idx, w, s] if k in ts else None
+    return np.asarray(ts[key])[idx, w, s, p] if key in ts else None
+
+
 def _contacts_present(ts, idx):
+    """[(w, s, p)] of the contacts with fn > 0 at some step ``idx``, the hidden ones (p = 2)
+    after the wheel's two slots."""
     fn = np.asarray(ts["fn"])[idx]
     out = []
     for w in range(fn.shape[1]):
         for s in range(fn.shape[2]):
-            for p in range(fn.shape[3]):
-                f = fn[:, w, s, p]
-                if np.any(np.isfinite(f) & (f > 0)):
+            for p in (*range(fn.shape[3]), HIDDEN):
+                f = _series(ts, "fn", w, s, p, idx)
+                if f is not None and np.any(np.isfinite(f) & (f > 0)):
                     out.append((w, s, p))
     return out
 
@@ -196,18 +214,20 @@ def _log_patches(rec, ts, patches):
             x = np.asarray(r.x).ravel()[loaded] * 1e3
             y = np.asarray(r.y).ravel()[loaded] * 1e3
             adh = np.asarray(r.adhesion).ravel()[loaded]
-            pos.append(np.stack([x, -y], axis=1))
+            pos.append(np.stack([x, -y], axis=1).astype(np.float32))
             col.append(np.where(adh[:, None], ADHESION_RGB, SLIP_RGB).astype(np.uint8))
-            vec.append(np.stack([np.asarray(r.px).ravel()[loaded],
-                                 -np.asarray(r.py).ravel()[loaded]], axis=1) * scale)
+            vec.append((np.stack([np.asarray(r.px).ravel()[loaded],
+                                  -np.asarray(r.py).ravel()[loaded]], axis=1) * scale)
+                       .astype(np.float32))
             lens.append(x.size)
         if not ks:
             continue
         tk = t_all[ks]
         pos = np.concatenate(pos)
         rec.send_columns(base + "/adhesion", indexes=_time(tk),
-                         columns=rr.Points2D.columns(positions=pos, colors=np.concatenate(col),
-                                                     radii=np.full(len(pos), 0.12)).partition(lens))
+                         columns=rr.Points2D.columns(positions=pos, colors=np.concatenate(col))
+                         .partition(lens))
+        rec.log(base + "/adhesion", rr.Points2D.from_fields(radii=[0.12]), static=True)
         rec.send_columns(base + "/traction", indexes=_time(tk),
                          columns=rr.Arrows2D.columns(origins=pos, vectors=np.concatenate(vec))
                          .partition(lens))
@@ -221,7 +241,11 @@ def _blueprint(contacts, patch_contacts):
     rr_key = (1, 1, 0) if (1, 1, 0) in contacts else (contacts[0] if contacts else None)
     if rr_key is not None:
         c = contact_name(*rr_key)
-        ts_views += [rrb.TimeSeriesView(origin=f"contacts/{c}/force", name=f"{c}: fx, fy (N)"),
+        wheel = c.rsplit("_", 1)[0]
+        fns = [f"/contacts/{contact_name(*k)}/fn" for k in contacts if k[:2] == rr_key[:2]]
+        ts_views += [rrb.TimeSeriesView(origin="/contacts", contents=fns,
+                                        name=f"{wheel}: fn per contact (N)"),
+                     rrb.TimeSeriesView(origin=f"contacts/{c}/force", name=f"{c}: fx, fy (N)"),
                      rrb.TimeSeriesView(origin=f"contacts/{c}/creepage", name=f"{c}: xi, eta"),
                      rrb.TimeSeriesView(origin=f"contacts/{c}/spin", name=f"{c}: phi (1/m)")]
     patch_views = [rrb.Spatial2DView(origin=f"patches/{contact_name(*k)}", name=contact_name(*k))
@@ -279,13 +303,13 @@ def write_recording(path, timeseries: Mapping, *, patches=None, log_every: int =
         for (w, s, p) in contacts:
             c = contact_name(w, s, p)
             for ent, (keys, names) in fields.items():
-                if all(k in timeseries for k in keys):
-                    vals = np.stack([np.asarray(timeseries[k])[idx, w, s, p] for k in keys], 1)
-                    _scalars(rec, f"contacts/{c}/{ent}", t, vals, names)
-            if "a" in timeseries and "b" in timeseries:
-                a = np.asarray(timeseries["a"])[idx, w, s, p]
-                b = np.asarray(timeseries["b"])[idx, w, s, p]
-                fn = np.asarray(timeseries["fn"])[idx, w, s, p]
+                cols = [_series(timeseries, k, w, s, p, idx) for k in keys]
+                if all(v is not None for v in cols):
+                    _scalars(rec, f"contacts/{c}/{ent}", t, np.stack(cols, 1), names)
+            a = _series(timeseries, "a", w, s, p, idx)
+            b = _series(timeseries, "b", w, s, p, idx)
+            if a is not None and b is not None:
+                fn = _series(timeseries, "fn", w, s, p, idx)
                 on = np.isfinite(a) & np.isfinite(b) & np.isfinite(fn) & (fn > 0)
                 strips = [_ellipse_strip(ai, bi) if o else np.zeros((0, 2))
                           for ai, bi, o in zip(a, b, on)]
@@ -309,10 +333,12 @@ def compute_patches(timeseries: Mapping, *, contacts=None, every: int = 10, meth
     """Traction maps recomputed from the recorded contact inputs, every ``every`` samples.
 
     Returns ``{(wheelset, side, point): {step: wheelrail.CreepResult}}`` for
-    :func:`write_recording`. ``contacts`` defaults to every tread contact (point 0) that carries
-    load; ``mu`` defaults to the recorded ``timeseries["mu"]``. Steps without load (fn <= 0 or
-    NaN) are skipped. ``method`` must give a traction map ("fastsim", "fastsim-elliptic",
-    "exact").
+    :func:`write_recording`. ``contacts`` defaults to every contact that carries load at one of
+    these steps: both slots (tread 0, flange/second point 1) and the hidden third point (2, from
+    the ``<field>_hidden`` arrays, when the timeseries has its ``a, b, xi, eta, phi``); ``mu``
+    defaults to the recorded ``timeseries["mu"]`` (the hidden point takes its wheel's tread
+    slot's, or ``mu_hidden`` if recorded). Steps without load (fn <= 0 or NaN) are skipped.
+    ``method`` must give a traction map ("fastsim", "fastsim-elliptic", "exact").
     """
     import wheelrail
 
@@ -320,19 +346,30 @@ def compute_patches(timeseries: Mapping, *, contacts=None, every: int = 10, meth
         raise ValueError(f"every must be an integer >= 1, got {every!r}")
     n = np.asarray(timeseries["t"]).size
     steps = np.arange(0, n, int(every))
+    fields = ("a", "b", "fn", "xi", "eta", "phi")
     if contacts is None:
-        contacts = [c for c in _contacts_present(timeseries, steps) if c[2] == 0]
-    arr = {k: np.asarray(timeseries[k]) for k in ("a", "b", "fn", "xi", "eta", "phi")}
-    mu_arr = np.asarray(timeseries["mu"]) if mu is None else None
-    if mu is None and mu_arr is None:
+        contacts = [c for c in _contacts_present(timeseries, steps)
+                    if all(_series(timeseries, k, *c, steps) is not None for k in fields)]
+    if mu is None and "mu" not in timeseries:
         raise ValueError("mu not given and timeseries has no 'mu'")
     out = {}
     for key in contacts:
-        w, s, p = key
+        w, s, p = (int(k) for k in key)
+        if not 0 <= p <= HIDDEN:
+            raise ValueError(f"contact point index must be 0 (tread), 1 (flange) or 2 (hidden), "
+                             f"got {p}")
+        arr = [_series(timeseries, k, w, s, p) for k in fields]
+        if any(v is None for v in arr):
+            miss = [k for k, v in zip(fields, arr) if v is None]
+            raise ValueError(f"timeseries lacks {miss} for contact {contact_name(w, s, p)}")
+        if mu is None:
+            mu_arr = _series(timeseries, "mu", w, s, p)
+            if mu_arr is None:                    # hidden point: its wheel's tread slot's mu
+                mu_arr = _series(timeseries, "mu", w, s, 0)
         res = {}
         for i in steps:
-            v = [float(arr[k][i, w, s, p]) for k in ("a", "b", "fn", "xi", "eta", "phi")]
-            m = float(mu) if mu is not None else float(mu_arr[i, w, s, p])
+            v = [float(x[i]) for x in arr]
+            m = float(mu) if mu is not None else float(mu_arr[i])
             if not all(math.isfinite(x) for x in v + [m]) or v[2] <= 0:
                 continue
             res[int(i)] = wheelrail.creep_forces(*v, mu=m, method=method, grid=grid, **options)
@@ -344,7 +381,7 @@ def write_run_recording(run_dir, *, path=None, log_every: int = 1, patch_every: 
                         patch_method: str | None = None, patch_grid=None) -> pathlib.Path:
     """``run_dir/recording.rrd`` (or ``path``) from a finished run's ``timeseries.npz``.
 
-    Patches of every loaded tread contact are recomputed every ``patch_every`` samples
+    Patches of every loaded contact (both slots and the hidden point) are recomputed every ``patch_every`` samples
     (``None`` or 0: no patches) with the run's own method and grid from ``summary.json``
     (``patch_method``/``patch_grid`` override; a method without traction maps, e.g.
     ``"linear"``, falls back to ``"fastsim"``), so the map shown is the one behind the

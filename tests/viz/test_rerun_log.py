@@ -203,3 +203,111 @@ def test_recording_of_a_short_run(tmp_path):
     col = np.array(rows["Points2D:colors"][i][1], dtype=np.uint32)
     green = (col >> 16 & 0xFF) == rerun_log.ADHESION_RGB[1]
     np.testing.assert_array_equal(green, r.adhesion.ravel()[r.pn.ravel() > 0])
+
+
+def _name(w, s, p):
+    """Entity name of contact [w, s, p], point 2 the hidden one: ``<front|rear>_<side>_hidden``."""
+    return f"{('front', 'rear')[w]}_{('left', 'right')[s]}_{('tread', 'flange', 'hidden')[p]}"
+
+
+@pytest.fixture(scope="module")
+def flange_run(tmp_path_factory):
+    """0.1 s of the study's conicity-0.40 scene (S1002-family profiles, not cones) started at
+    y0 = 5 mm: the left wheels start on their second contact point and cross a branch jump, so
+    the hidden third point carries load (up to ~12 kN) in the first samples
+    (docs/conventions.md, "Branches")."""
+    from sim import runner, scenario
+
+    toml = pathlib.Path(__file__).resolve().parents[2] / "sim" / "scenarios" / "study_0.40.toml"
+    scn = scenario.load(toml).replace(duration_s=0.1, y0_m=0.005).validate()
+    run = tmp_path_factory.mktemp("flange_run")
+    summary, _ = runner.run(scn, run)
+    assert summary["status"] == "ok"
+    path = rerun_log.write_run_recording(run, patch_every=2)
+    with np.load(run / "timeseries.npz") as z:
+        ts = {k: z[k] for k in z.files}
+    return summary, ts, read_back(path)
+
+
+def test_hidden_contact_is_logged_with_the_run_values(flange_run):
+    """Every loaded contact is in the recording: the hidden point's entities (`*_hidden`, the
+    name docs/conventions.md gives) hold the run's ``<field>_hidden`` arrays sample by sample,
+    so a wheel's logged normal forces add up to its total load at a branch jump."""
+    _, ts, rec = flange_run
+    n = ts["t"].size
+    fields = {"fn": ("fn",), "force": ("fx", "fy"), "creepage": ("xi", "eta"), "spin": ("phi",),
+              "mz": ("mz",), "semi_axes": ("a", "b"), "geometry": ("gamma", "r", "yr")}
+    loaded = [(w, s) for w in range(2) for s in range(2) if np.any(ts["fn_hidden"][:, w, s] > 0)]
+    assert loaded                                        # the run does reach a branch jump
+    for w, s in loaded:
+        c = _name(w, s, 2)
+        for ent, keys in fields.items():
+            rows = rec[f"/contacts/{c}/{ent}"]["Scalars:scalars"]
+            assert len(rows) == n
+            np.testing.assert_allclose([r[0] for r in rows], ts["t"], atol=1e-9)
+            np.testing.assert_array_equal(np.array([r[1] for r in rows]),
+                                          np.stack([ts[k + "_hidden"][:, w, s] for k in keys], 1))
+        assert len(rec[f"/patches/{c}/ellipse"]["LineStrips2D:strips"]) == n
+    # total load of a wheel from the logged fn entities = slots + hidden point of the run
+    w, s = loaded[0]
+    pre = f"/contacts/{_name(w, s, 0)[:-5]}"
+    tot = sum(np.nan_to_num(np.array([r[1][0] for r in rec[pre + p + "/fn"]["Scalars:scalars"]]))
+              for p in ("tread", "flange", "hidden") if pre + p + "/fn" in rec)
+    np.testing.assert_allclose(tot, np.nansum(ts["fn"][:, w, s], axis=1) + ts["fn_hidden"][:, w, s],
+                               rtol=1e-12)
+    # a wheel whose hidden point never carries load gets no hidden entity
+    for w in range(2):
+        for s in range(2):
+            if (w, s) not in loaded:
+                assert not any(e.startswith(f"/contacts/{_name(w, s, 2)}")
+                               for e in rec)
+
+
+@pytest.mark.parametrize("point", [1, 2])
+def test_patch_maps_of_second_point_and_hidden_point(flange_run, point):
+    """The second slot (flange side) and the hidden point get traction/adhesion maps like the
+    tread slot, at every patch step where they carry load, and the logged map is FASTSIM's at the
+    step's recorded inputs, whose totals are the forces the run applied (the run's fy)."""
+    summary, ts, rec = flange_run
+    get = (lambda k, i, w, s: ts[k][i, w, s, 1]) if point == 1 else \
+        (lambda k, i, w, s: ts[k + "_hidden"][i, w, s])
+    steps = range(0, ts["t"].size, 2)
+    checked = 0
+    for w in range(2):
+        for s in range(2):
+            on = [i for i in steps if get("fn", i, w, s) > 0]
+            c = _name(w, s, point)
+            if not on:
+                assert f"/patches/{c}/adhesion" not in rec
+                continue
+            rows = rec[f"/patches/{c}/adhesion"]
+            times = np.array([row[0] for row in rows["Points2D:positions"]])
+            np.testing.assert_allclose(times, ts["t"][on], atol=1e-9)
+            assert len(rec[f"/patches/{c}/traction"]["Arrows2D:vectors"]) == len(on)
+            k = on[len(on) // 2]
+            args = [float(get(f, k, w, s)) for f in ("a", "b", "fn", "xi", "eta", "phi")]
+            r = wheelrail.creep_forces(*args, mu=summary["mu"], method=summary["method"],
+                                       grid=tuple(summary["grid"]))
+            assert r.fy == pytest.approx(float(get("fy", k, w, s)), rel=1e-9, abs=1e-6)
+            i = on.index(k)
+            live = r.pn.ravel() > 0
+            pos = np.array(rows["Points2D:positions"][i][1])
+            np.testing.assert_allclose(pos[:, 0], r.x.ravel()[live] * 1e3, rtol=1e-6, atol=1e-6)
+            col = np.array(rows["Points2D:colors"][i][1], dtype=np.uint32)
+            green = (col >> 16 & 0xFF) == rerun_log.ADHESION_RGB[1]
+            np.testing.assert_array_equal(green, r.adhesion.ravel()[live])
+            checked += 1
+    assert checked                                       # some wheel loads this point here
+
+
+def test_hidden_point_of_an_older_run(flange_run, tmp_path):
+    """A timeseries with only the hidden point's fn, fx, fy, gamma, delta (runs before the
+    runner recorded all its fields) logs those (fn, force) and no hidden patch."""
+    _, ts, _ = flange_run
+    old = {k: v for k, v in ts.items() if not k.endswith("_hidden")
+           or k[:-7] in ("fn", "fx", "fy", "gamma", "delta")}
+    patches = rerun_log.compute_patches(old, every=5, grid=(8, 8))
+    assert patches and all(key[2] < 2 for key in patches)
+    rec = read_back(rerun_log.write_recording(tmp_path / "old.rrd", old, patches=patches))
+    hid = [e for e in rec if e.startswith("/contacts/") and "_hidden/" in e]
+    assert hid and {e.rsplit("/", 1)[1] for e in hid} == {"fn", "force"}
