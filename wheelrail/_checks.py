@@ -31,15 +31,29 @@ def nonnegative(name: str, value, unit: str = "") -> float:
     return v
 
 
-def in_range(name: str, value, lo: float, hi: float, *, lo_open=False, hi_open=False) -> float:
+def in_range(name: str, value, lo: float, hi: float, *, lo_open=False, hi_open=False,
+             unit: str = "") -> float:
     v = finite(name, value)
     ok_lo = v > lo if lo_open else v >= lo
     ok_hi = v < hi if hi_open else v <= hi
     if not (ok_lo and ok_hi):
         lb = "(" if lo_open else "["
         rb = ")" if hi_open else "]"
-        raise ValueError(f"{name} must be in {lb}{lo}, {hi}{rb}, got {v!r}")
+        raise ValueError(f"{name} must be in {lb}{lo}, {hi}{rb}{(' ' + unit) if unit else ''}, "
+                         f"got {v!r}")
     return v
+
+
+def integer(name: str, value, lo: int, hi: int) -> int:
+    """A whole number in [lo, hi] (bools and fractions rejected)."""
+    ok = not isinstance(value, (bool, np.bool_))
+    try:
+        ok = ok and float(value).is_integer()
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok or not lo <= int(value) <= hi:
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    return int(value)
 
 
 def grid(value, minimum: int = 2, maximum: int = 4096) -> tuple[int, int]:

@@ -91,11 +91,17 @@ def methods() -> dict[str, str]:
     return dict(_METHOD_DOC)
 
 
+#: largest contact semi-axis (m): the half-space theory of every method needs the patch small
+#: against the bodies' radii (wheel 0.3-0.6 m, rail head 0.08-0.3 m; wheel-rail patches have
+#: semi-axes of 1-15 mm); the bound also catches semi-axes given in mm
+SEMI_AXIS_MAX = 0.1
+
+
 def validate_inputs(a, b, fn, xi, eta, phi, mu, E, nu) -> CreepInput:
     """Check one contact's inputs; raise ValueError naming the bad argument and its range."""
     return CreepInput(
-        a=_checks.positive("a", a, "m"),
-        b=_checks.positive("b", b, "m"),
+        a=_checks.in_range("a", a, 0.0, SEMI_AXIS_MAX, lo_open=True, unit="m"),
+        b=_checks.in_range("b", b, 0.0, SEMI_AXIS_MAX, lo_open=True, unit="m"),
         fn=_checks.nonnegative("fn", fn, "N"),
         xi=_checks.finite("xi", xi),
         eta=_checks.finite("eta", eta),

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import _checks
 from . import _fastsim_kernels as _k
-from .creep import CreepInput, CreepResult, register_method, validate_inputs
+from .creep import SEMI_AXIS_MAX, CreepInput, CreepResult, register_method, validate_inputs
 from .kalker import AB_RANGE
 
 _FLEX = {"three": 0, "single": 1}
@@ -68,8 +68,9 @@ def fastsim_batch(a, b, fn, xi, eta, phi, *, mu, E=2.1e11, nu=0.28, grid=(20, 20
                                   ("phi", phi), ("mu", mu))))
     a_, b_, fn_, xi_, eta_, phi_, mu_ = (np.ascontiguousarray(x, dtype=np.float64).ravel() for x in arrs)
     for nm, v in (("a", a_), ("b", b_)):
-        if np.any(v <= 0):
-            raise ValueError(f"{nm} must be > 0 m, got {v[v <= 0][0]!r}")
+        bad = (v <= 0) | (v > SEMI_AXIS_MAX)
+        if np.any(bad):
+            raise ValueError(f"{nm} must be in (0.0, {SEMI_AXIS_MAX}] m, got {v[bad][0]!r}")
     for nm, v in (("fn", fn_), ("mu", mu_)):
         if np.any(v < 0):
             raise ValueError(f"{nm} must be >= 0, got {v[v < 0][0]!r}")
@@ -77,7 +78,7 @@ def fastsim_batch(a, b, fn, xi, eta, phi, *, mu, E=2.1e11, nu=0.28, grid=(20, 20
     if np.any((r < AB_RANGE[0]) | (r > AB_RANGE[1])):
         bad = r[(r < AB_RANGE[0]) | (r > AB_RANGE[1])][0]
         raise ValueError(f"a/b must be in [{AB_RANGE[0]:g}, {AB_RANGE[1]:g}], got {bad!r}")
-    one = validate_inputs(1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, E, nu)
+    one = validate_inputs(1e-3, 1e-3, 0.0, 0.0, 0.0, 0.0, 0.0, E, nu)
     mx, my = _checks.grid(grid)
     if bound not in _BOUND:
         raise ValueError(f"bound must be one of {sorted(_BOUND)}, got {bound!r}")

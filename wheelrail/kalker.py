@@ -44,6 +44,9 @@ def _linear_method(inp: CreepInput, grid, **options) -> CreepResult:
     if options:
         raise ValueError(f"method 'linear' takes no options, got {sorted(options)}")
     _checks.in_range("a/b", inp.a / inp.b, *AB_RANGE)
+    if inp.fn == 0.0:
+        # no load, no contact (the linear theory itself does not depend on fn)
+        return CreepResult(fx=0.0, fy=0.0, mz=0.0, method="linear", inputs=inp)
     fx, fy, mz = _k.linear_totals(inp.a, inp.b, inp.xi, inp.eta, inp.phi, inp.G, inp.nu)
     return CreepResult(fx=float(fx), fy=float(fy), mz=float(mz), method="linear", inputs=inp)
 

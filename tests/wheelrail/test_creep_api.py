@@ -13,8 +13,10 @@ OK = dict(a=0.006, b=0.004, fn=5e4, xi=1e-3, eta=0.0, phi=0.1)
 
 @pytest.mark.parametrize("name,value,match", [
     ("fn", -1.0, r"fn must be >= 0"),
-    ("a", 0.0, r"a must be > 0"),
-    ("b", -1e-3, r"b must be > 0"),
+    ("a", 0.0, r"a must be in \(0.0, 0.1\] m, got 0.0"),
+    ("b", -1e-3, r"b must be in \(0.0, 0.1\] m"),
+    # a semi-axis beyond the half-space theory's range (e.g. mm given as m)
+    ("a", 5.71, r"a must be in \(0.0, 0.1\] m, got 5.71"),
     ("xi", float("nan"), r"xi must be a finite"),
     ("eta", float("inf"), r"eta must be a finite"),
     ("phi", float("-inf"), r"phi must be a finite"),

@@ -278,9 +278,6 @@ def test_bad_input_raises_value_error_naming_value_and_range(bad, msg):
         wheelrail.creep_forces(method="exact", **kw)
 
 
-@pytest.mark.xfail(strict=True, reason="NORM stalls and reports convergence: a start with one "
-                   "loaded element makes the CG direction t = 0 on the active set, so tau = 0, no "
-                   "penetrating element enters, the pressure change is 0 <= tol (norm_solve)")
 def test_norm_from_a_one_element_start_is_the_solution_or_raises(solver):
     """Reference: the same NORM from its default start (Hertz's pressure, tol 1e-8: it
     reproduces Hertz, test_exact.py). A warm start must give that solution or raise."""
@@ -297,10 +294,7 @@ def test_norm_from_a_one_element_start_is_the_solution_or_raises(solver):
     assert err <= 1e-6, f"{r.iterations} iterations, converged={r.converged}, error {err:.3g} p_max"
 
 
-@pytest.mark.xfail(strict=True, reason="pressure='hertz' samples Hertz's pressure at the "
-                   "element centres without scaling it to fn: the grid carries 0.6 % more than fn "
-                   "here (3 % on 4 x 6, nothing at all on a 2-row grid), so |F| exceeds mu fn")
-@pytest.mark.parametrize("grid", [(10, 13), (2, 20)])
+@pytest.mark.parametrize("grid", [(10, 13), (4, 6)])
 def test_prescribed_hertz_pressure_respects_coulomb_bound(grid):
     a, b = _ab(20.0)
     r = wheelrail.creep_forces(a, b, 8e4, 0.05, 0.0, 0.0, mu=0.3, method="exact", grid=grid,
@@ -309,3 +303,30 @@ def test_prescribed_hertz_pressure_respects_coulomb_bound(grid):
     # |F| = 0.99999999 mu fn): the patch is there
     F = math.hypot(r.fx, r.fy)
     assert 0.99 * 0.3 * 8e4 <= F <= 0.3 * 8e4 * (1.0 + 1e-9)
+
+
+def test_prescribed_hertz_pressure_carries_fn_or_raises():
+    """The sampled Hertz pressure carries fn on the grid (a force balance, exact); a grid whose
+    element centres all miss the ellipse raises instead of returning zero forces."""
+    a, b = _ab(20.0)
+    r = wheelrail.creep_forces(a, b, 8e4, 1e-3, 0.0, 0.0, mu=0.3, method="exact", grid=(10, 13),
+                               pressure="hertz")
+    dA = (r.x[1, 0] - r.x[0, 0]) * (r.y[0, 1] - r.y[0, 0])
+    assert r.pn.sum() * dA == pytest.approx(8e4, rel=1e-12)
+    with pytest.raises(ValueError, match="no element centre"):
+        wheelrail.creep_forces(a, b, 8e4, 0.05, 0.0, 0.0, mu=0.3, method="exact", grid=(2, 20),
+                               pressure="hertz")
+
+
+def test_tractions_far_below_the_bound_are_solved_to_relative_accuracy():
+    """A large mu makes the bound mu pn irrelevant: the spin coefficients must then be those of
+    the unbounded (linear-theory) solve on the same grid, whatever mu. Reference: the solve
+    with mu = inf (no bound) at tol 1e-11. (A stopping test scaled on the bound stopped after
+    3-5 iterations here with C33 48 % off on 40 x 40.)"""
+    a, b, fn, phi = 5e-3, 2e-3, 5e4, 1e-3
+    solver = wheelrail.exact.default_solver()
+    ref = solver.solve_hertz(a, b, fn, 0.0, 0.0, phi, mu=math.inf, grid=(40, 40), **REF)
+    for mu in (0.3, 100.0):
+        r = wheelrail.creep_forces(a, b, fn, 0.0, 0.0, phi, mu=mu, method="exact", grid=(40, 40))
+        assert r.fy == pytest.approx(ref.fy, rel=1e-4)
+        assert r.mz == pytest.approx(ref.mz, rel=1e-4)

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _checks
 from ..creep import CreepInput, CreepResult, register_method
+from ..kalker import AB_RANGE
 from .solver import (ConvergenceError, ExactSolver, Grid, NormalResult, TangentialResult,
                      default_solver)
 
@@ -27,9 +29,13 @@ def _exact_method(inp: CreepInput, grid, **options) -> CreepResult:
     bad = set(options) - _OPTIONS
     if bad:
         raise ValueError(f"method 'exact' takes options {sorted(_OPTIONS)}, got {sorted(bad)}")
+    _checks.in_range("a/b", inp.a / inp.b, *AB_RANGE)
     init = options.pop("init", None)
     if isinstance(init, CreepResult):
         init = init.extra.get("solver_result")
+    if init is not None and not isinstance(init, TangentialResult):
+        raise ValueError("init must be a previous result of method 'exact' (a CreepResult or "
+                         f"TangentialResult), got {type(init).__name__}")
     solver = default_solver(inp.E, inp.nu)
     if inp.fn == 0.0:
         return CreepResult(fx=0.0, fy=0.0, mz=0.0, method="exact", inputs=inp, iterations=0,

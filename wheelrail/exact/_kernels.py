@@ -110,6 +110,16 @@ def _add_sources(u, idx_i, idx_j, val, n, Koff, mx, my):
 
 
 @njit(cache=True)
+def _real_kernel(An_hat, cn, mx, my, Koff):
+    """The normal influence coefficients by offset, ``Koff[k + mx - 1, l + my - 1]`` (scaled by
+    ``cn``), from their spectrum."""
+    Kc = np.fft.irfft2(An_hat, (2 * mx, 2 * my))
+    for k in range(-(mx - 1), mx):
+        for l in range(-(my - 1), my):
+            Koff[k + mx - 1, l + my - 1] = Kc[k % (2 * mx), l % (2 * my)] * cn
+
+
+@njit(cache=True)
 def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
     """Discrete normal problem NORM: ``p >= 0``, gap ``e = h + A p - delta >= 0``, ``e p = 0``.
 
@@ -125,8 +135,26 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
     the influence of the few elements where the step was cut at ``p = 0`` or that entered the
     contact, summed directly (a full product when they are many, and every 16 iterations
     against the accumulation of rounding errors).
+
+    Guards: the gap is scaled to max |h| = 1 for the iteration (the problem is homogeneous in
+    gap, approach and pressure; squares of the gaps of a tiny load would underflow); a step
+    with no CG step on the active set (a single loaded element) lets penetrating elements
+    enter with their own coefficient's step and restarts the recursion; with a prescribed
+    force, an iterate with no element loaded is a failure (``change`` = inf), not a solution.
     """
     mx, my = h.shape
+    # the problem is homogeneous (gap, approach and pressure scale together): solve it for the
+    # gap scaled to max |h| = 1, so that squares of tiny gaps (a tiny load) cannot underflow
+    hs = 0.0
+    for i in range(mx):
+        for j in range(my):
+            if abs(h[i, j]) > hs:
+                hs = abs(h[i, j])
+    if not (hs > 0.0 and math.isfinite(hs)):
+        hs = 1.0
+    h = h / hs
+    target = target / hs
+    p /= hs
     pad = np.zeros((2 * mx, 2 * my))
     t = np.zeros((mx, my))
     pold = np.empty((mx, my))
@@ -199,6 +227,14 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
                     den += (r[i, j] - rs) * t[i, j]
         tau = num / den if den != 0.0 else 0.0
         dflag = 1.0
+        if not tau > 0.0:
+            # no step on the active set (e.g. a single loaded element: the direction vanishes
+            # there): penetrating free elements must still enter, with the step of the
+            # element's own influence coefficient (Jacobi), and the CG recursion restarts
+            if not have_koff:
+                _real_kernel(An_hat, cn, mx, my, Koff)
+                have_koff = True
+            tau = 1.0 / Koff[mx - 1, my - 1]
         psum = 0.0
         ncorr = 0
         for i in range(mx):
@@ -227,7 +263,9 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
                 p[i, j] = pk
                 psum += pk
         if psum <= 0.0:
-            err = 0.0
+            # no element loaded: the solution for a prescribed approach that opens every gap;
+            # with a prescribed force a failure (reported as not converged)
+            err = 0.0 if mode == 1 else math.inf
             break
         fac = 1.0
         if mode == 0:
@@ -240,10 +278,7 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
                 for j in range(my):
                     u[i, j] -= tau * r[i, j]
             if ncorr > 0 and not have_koff:
-                Kc = np.fft.irfft2(An_hat, (2 * mx, 2 * my))
-                for k in range(-(mx - 1), mx):
-                    for l in range(-(my - 1), my):
-                        Koff[k + mx - 1, l + my - 1] = Kc[k % (2 * mx), l % (2 * my)] * cn
+                _real_kernel(An_hat, cn, mx, my, Koff)
                 have_koff = True
             _add_sources(u, ci, cj, cv, ncorr, Koff, mx, my)
             if fac != 1.0:
@@ -257,7 +292,8 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
         err = dsum / psum
         if err <= tol:
             break
-    return delta, it, err
+    p *= hs
+    return delta * hs, it, err
 
 
 @njit(cache=True, inline="always")
@@ -321,7 +357,7 @@ def tang_residual(sx, sy, px, py, g, inc, dxx, dyy, bounded):
     """Fixed-point residual max_I |P_I(p) - p_I| of the element solver, and its scale.
 
     Zero exactly at a solution of the discrete TANG problem (adhesion: s = 0, |p| <= g;
-    slip: |p| = g, p opposite to s). The scale is max g (bounded) or max(|p|, |P(p)|) (unbounded).
+    slip: |p| = g, p opposite to s). The scale is the largest traction max(|p|, |P(p)|).
     """
     mx, my = px.shape
     res = 0.0
@@ -336,13 +372,9 @@ def tang_residual(sx, sy, px, py, g, inc, dxx, dyy, bounded):
             d = math.hypot(qx - px[i, j], qy - py[i, j])
             if d > res:
                 res = d
-            if bounded:
-                if g[i, j] > scl:
-                    scl = g[i, j]
-            else:
-                a = max(math.hypot(px[i, j], py[i, j]), math.hypot(qx, qy))
-                if a > scl:
-                    scl = a
+            a = max(math.hypot(px[i, j], py[i, j]), math.hypot(qx, qy))
+            if a > scl:
+                scl = a
     return res, scl
 
 
@@ -764,8 +796,8 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     its upstream neighbour), stiffened by ``alpha``, Coulomb's law exact per element -- the sweep
     order of Vollebregt's SteadyGS (CMCC 2010) with a FASTSIM-like local model as
     preconditioner; its fixed points are exactly the solutions of TANG; (3) stop when the step
-    ``f = march(p) - p`` is <= ``tol`` (max norm, relative to the traction scale max g, or max
-    |p| without bound) or, if ``ftol > 0``, when its force-weighted size
+    ``f = march(p) - p`` is <= ``tol`` (max norm, relative to the largest marched traction
+    max |q|, with or without bound) or, if ``ftol > 0``, when its force-weighted size
     ``sum |f_I| / sum g_I`` (the bound on the change of the total force in the step, in units
     of mu fn; without bound relative to ``sum |p_I|``) is <= ``ftol``, accepting the marched
     tractions; (4) otherwise Anderson acceleration
@@ -950,15 +982,22 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                 sy[i, j] += W[_R_BX, nc + t]
     if state.shape[0] >= 8:
         state[6] = 0
+    # no rigid slip on the contact: the solution is p = 0 (a warm start would approach it only
+    # geometrically, and the step test is relative to the tractions): start there
+    wzero = True
+    for t in range(n):
+        if dv[t] != 0.0:
+            wzero = False
+            break
+    if wzero:
+        stored = False
+        px[:, :] = 0.0
+        py[:, :] = 0.0
     _project(px, py, g, inc, bounded)
-    gmax = 0.0
     gsum = 0.0
     if bounded:
         for t in range(nc):
-            gk = g[ii[t], jj[t]]
-            gsum += gk
-            if gk > gmax:
-                gmax = gk
+            gsum += g[ii[t], jj[t]]
     frel = math.inf
     it = 0
     rel = 0.0
@@ -973,7 +1012,10 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
             _slip_into(px, py, wx, wy, Bxx_hat, Bxy_hat, Byy_hat, cs, sx, sy, S)
         march(sx, sy, px, py, qx, qy, g, inc, bounded, dxx, dyy, alpha, adhesion)
         res = 0.0
-        scl = gmax
+        # the scale of the step test: the largest traction max |q| (not the bound max g: with
+        # tractions far below the bound, a large mu or tiny creepages, that stopped early and
+        # silently, e.g. C33 48 % off at mu = 100, phi = 1e-3 1/m on 40 x 40)
+        scl = 0.0
         l1 = 0.0
         for t in range(nc):
             i = ii[t]
@@ -993,10 +1035,9 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                 l1 += math.sqrt(d)
                 if not bounded:
                     gsum += math.sqrt(a_ * a_ + b_ * b_)
-            if not bounded:
-                d = a_ * a_ + b_ * b_
-                if d > scl * scl:
-                    scl = math.sqrt(d)
+            d = a_ * a_ + b_ * b_
+            if d > scl * scl:
+                scl = math.sqrt(d)
         res = math.sqrt(res)
         rel = res / scl if scl > 0.0 else res
         if ftol > 0.0:
@@ -1297,7 +1338,7 @@ def exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, D
     it is the discrete solution up to the change of a/b), TANG from the last tractions with the
     kept Anderson pairs and the multi-secant predictor of :func:`tang_steady_ws`. All zeros = no
     history: a cold start, the same solve as :func:`exact_totals`. The result is the discrete
-    solution to the solver's tolerance whatever the start (TANG max step 1e-6 of mu p_max: the
+    solution to the solver's tolerance whatever the start (TANG max step 1e-6 of max |p|: the
     forces of a warm and a cold solve differ by ~1e-7 mu fn, ``make bench``'s stopping-test
     study), but not bit-identical to a cold solve. A warm start that does not converge is
     retried cold; NaN forces (and a cleared workspace) only when the cold solve fails too.

@@ -179,6 +179,10 @@ class ExactSolver:
     # -- influence coefficients -------------------------------------------------------------
     def kernels(self, grid: Grid):
         """(Bnear, An_hat, Bxx_hat, Bxy_hat, Byy_hat) for ``grid`` (dimensionless, G = dx = 1)."""
+        if grid.mx * grid.my > MAX_ELEMENTS:
+            raise ValueError(f"grid {grid.mx} x {grid.my}: mx * my must be <= {MAX_ELEMENTS} "
+                             "(the solver keeps ~2 kB per element: tables, spectra, Anderson "
+                             "pairs)")
         key = (grid.mx, grid.my, float(f"{grid.ratio:.12g}"))
         k = self._cache.get(key)
         if k is None:
@@ -201,6 +205,8 @@ class ExactSolver:
         leaves pressure errors of ~3e-8 of p_max on 40 x 40 (against 1e-13).
         """
         _check_on_fail(on_fail)
+        tol = _checks.positive("tol", tol)
+        maxit = _checks.integer("maxit", maxit, 1, 10**6)
         h = _checks.finite_array("gap", gap)
         if h.shape != (grid.mx, grid.my):
             raise ValueError(f"gap must have shape {(grid.mx, grid.my)}, got {h.shape}")
@@ -256,9 +262,11 @@ class ExactSolver:
         history, which stays valid while only creepages change, and its last two solves, from
         which a ramp of creepages is extrapolated (see
         :func:`wheelrail.exact._kernels.tang_steady_ws`). The default ``tol = 1e-6`` (max
-        traction step relative to mu p_max) left force errors below 3e-7 mu fn on 20 x 20 and
-        40 x 40 in the 21-case study of bench/bench_exact.py (cold, warm and ramp, against
-        tol = 1e-10), far below the discretisation error. Stops when the relative fixed-point
+        traction step relative to the largest traction max |p|, so that the accuracy is relative
+        also where the tractions lie far below the bound mu pn: large mu, tiny creepages) left
+        force errors below 3e-7 mu fn on 20 x 20 and 40 x 40 in the 21-case study of
+        bench/bench_exact.py (cold, warm and ramp, against tol = 1e-10), far below the
+        discretisation error. Stops when the relative fixed-point
         residual is <= ``tol`` or, with ``ftol > 0``, when the force-weighted step
         ``sum |f_I| / sum mu pn_I`` (bound on the force change of the last step in units of
         mu fn) is <= ``ftol``: a cheaper test for a given force accuracy (in that study
@@ -282,6 +290,8 @@ class ExactSolver:
         tol = _checks.positive("tol", tol)
         ftol = _checks.nonnegative("ftol", ftol)
         alpha = _checks.in_range("alpha", alpha, 0.5, 1e3)
+        memory = _checks.integer("memory", memory, 0, 200)
+        maxit = _checks.integer("maxit", maxit, 1, 10**6)
         X, Y = grid.mesh()
         Wx = xi - phi * Y
         spin_shift = _checks.in_range("spin_shift", spin_shift, -1.0, 1.0)
@@ -380,10 +390,22 @@ class ExactSolver:
 
 
 def _hertz_pressure(grid: Grid, a: float, b: float, fn: float) -> np.ndarray:
-    """Hertz's pressure p0 sqrt(1 - (x/a)^2 - (y/b)^2) at the element centres (eq. 2)."""
+    """Hertz's pressure shape sqrt(1 - (x/a)^2 - (y/b)^2) at the element centres (eq. 2),
+    scaled so that the grid carries ``fn`` (sampled at the centres it carries p0 = 1.5 fn /
+    (pi a b) only in the limit of fine grids: +0.6 % on 10 x 13). Raises ValueError when no
+    element centre lies inside the ellipse (a grid too coarse for it)."""
     X, Y = grid.mesh()
-    p0 = 1.5 * fn / (np.pi * a * b)
-    return p0 * np.sqrt(np.clip(1.0 - (X / a) ** 2 - (Y / b) ** 2, 0.0, None))
+    shape = np.sqrt(np.clip(1.0 - (X / a) ** 2 - (Y / b) ** 2, 0.0, None))
+    s = shape.sum() * grid.area
+    if not s > 0.0:
+        raise ValueError(f"grid {grid.mx} x {grid.my}: no element centre lies inside the "
+                         f"ellipse a = {a!r} m, b = {b!r} m; use a finer grid (mx, my >= 3)")
+    return shape * (fn / s)
+
+
+#: largest number of grid elements of one solve (512 x 512; the validation studies use up to
+#: 1200 x 120)
+MAX_ELEMENTS = 512 * 512
 
 
 def default_margin(mx: int, my: int) -> float:
