@@ -207,6 +207,23 @@ def critical_speed(scn: Scenario, out_dir=None, *, mode: str = "bisection", prog
     return res
 
 
+def linearise(scn: Scenario, v_kmh: float, *, settle_s: float = 0.6, eps: float = 1e-6):
+    """``(A, dt, sim)``: MuJoCo's discrete transition matrix (``mjd_transitionFD``, centred
+    differences of size ``eps``) of the scene at ``v_kmh`` about its centred steady run (released
+    without offset, settled for ``settle_s``), its time step and the prepared simulation. The
+    continuous eigenvalues are ``log(eig(A)) / dt`` (:func:`eigen`)."""
+    sc = scn.replace(speed_kmh=v_kmh, y0_m=0.0, yaw0_rad=0.0).validate()
+    sim = runner.prepare(sc)
+    m, d = sim.model, sim.data
+    dt = m.opt.timestep
+    nx = 2 * m.nv + m.na
+    A = np.zeros((nx, nx))
+    with coupling.installed():
+        mujoco.mj_step(m, d, nstep=max(1, int(settle_s / dt)))
+        mujoco.mjd_transitionFD(m, d, eps, True, A, None, None, None)
+    return A, dt, sim
+
+
 def eigen(scn: Scenario, v_kmh: float, *, settle_s: float = 0.6, eps: float = 1e-6) -> dict:
     """Continuous eigenvalues of the linearised scene at ``v_kmh`` (centred run), and what moves.
 
@@ -225,15 +242,8 @@ def eigen(scn: Scenario, v_kmh: float, *, settle_s: float = 0.6, eps: float = 1e
     left out: their radians are not comparable with metres (the earlier version let them
     dominate the norm and called carbody modes "other").
     """
-    sc = scn.replace(speed_kmh=v_kmh, y0_m=0.0, yaw0_rad=0.0).validate()
-    sim = runner.prepare(sc)
-    m, d = sim.model, sim.data
-    dt = m.opt.timestep
-    nx = 2 * m.nv + m.na
-    A = np.zeros((nx, nx))
-    with coupling.installed():
-        mujoco.mj_step(m, d, nstep=max(1, int(settle_s / dt)))
-        mujoco.mjd_transitionFD(m, d, eps, True, A, None, None, None)
+    A, dt, sim = linearise(scn, v_kmh, settle_s=settle_s, eps=eps)
+    m = sim.model
     mu, vec = np.linalg.eig(A)
     with np.errstate(divide="ignore", invalid="ignore"):
         s = np.log(mu.astype(complex)) / dt
@@ -267,7 +277,7 @@ def eigen(scn: Scenario, v_kmh: float, *, settle_s: float = 0.6, eps: float = 1e
         c = sim.car_dadr
         comps += [v[c + 1], v[c + 3], a * v[c + 5]]
     return {"speed_kmh": v_kmh, "s": s, "wheelset_share": np.nan_to_num(share), "kind": kind,
-            "shape": np.array(comps)}
+            "shape": np.array(comps), "dt": dt}
 
 
 def mac(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -361,6 +371,79 @@ def least_damped(s: np.ndarray, kind: np.ndarray | None = None, want: str | None
     return int(idx[np.argmax(s.real[idx])])
 
 
+RE_NEUTRAL = 1.0e-3    # 1/s: band of the neutral (rigid-body) roots, see classify_roots
+F_REAL = 0.01          # Hz: below this a root counts as real (non-oscillatory)
+INSTABILITIES = ("divergence", "hunting", "flutter", "numerical")
+
+
+def classify_roots(e: dict, *, re_tol: float = RE_NEUTRAL) -> dict:
+    """What every continuous root of an :func:`eigen` result is, whatever its frequency.
+
+    Per root (arrays over ``e["s"]``): ``neutral`` (``|Re s| < re_tol`` and ``f < F_REAL``: the
+    rigid-body coordinates whose stiffness is zero, e.g. the wheels' spin angles and the run's
+    longitudinal position; measured ``|s| <= 1.4e-3`` on the two-axle scenes), and
+    ``instability``, the name a railway engineer uses for an unstable root of that shape:
+
+    - "divergence": a real root (``f < F_REAL``), static instability. A wheelset on a profile pair
+      whose local conicity about the linearisation point is negative has one: its kinematic
+      equations ``y' = V psi``, ``psi' = -V lambda y / (r0 l0)`` give ``y'' = -(V^2 lambda / (r0 l0)) y``,
+      i.e. ``s = +-V sqrt(-lambda / (r0 l0))``, real, one positive, for ``lambda < 0``.
+    - "hunting": an oscillatory root of a mode with lateral content (``kind`` not "other"):
+      flutter of the lateral dynamics (kinematic or body hunting).
+    - "flutter": an oscillatory root of a mode without lateral content.
+    - "numerical": a root at the Nyquist frequency of the linearisation step (``mu < 0``), an
+      artefact of the discrete map.
+
+    ``unstable`` = not neutral and ``Re s > re_tol``. Complex roots come in conjugate pairs:
+    only the upper half plane (``Im s >= 0``) is kept in ``upper``.
+    """
+    s = np.asarray(e["s"])
+    f = np.abs(s.imag) / (2 * math.pi)
+    fin = np.isfinite(s)
+    neutral = fin & (np.abs(s.real) < re_tol) & (f < F_REAL)
+    real = f < F_REAL
+    dt = e.get("dt")
+    nyq = (f > 0.45 / dt) if dt else np.zeros(s.shape, bool)
+    lateral = np.asarray(e["kind"]) != "other"
+    inst = np.where(real, "divergence", np.where(nyq, "numerical", np.where(lateral, "hunting", "flutter")))
+    return {"neutral": neutral, "instability": inst, "freq_hz": f, "upper": fin & (s.imag >= 0),
+            "unstable": fin & ~neutral & (s.real > re_tol)}
+
+
+def _root(e: dict, c: dict, j: int) -> dict:
+    return {"re_per_s": float(e["s"][j].real), "freq_hz": float(c["freq_hz"][j]),
+            "instability": str(c["instability"][j]), "kind": str(e["kind"][j]),
+            "wheelset_share": float(e["wheelset_share"][j])}
+
+
+def unstable_roots(e: dict, *, re_tol: float = RE_NEUTRAL) -> list:
+    """Every root of an :func:`eigen` result with ``Re s > re_tol`` (not a neutral root), real or
+    oscillatory at any frequency, largest real part first, one per conjugate pair: dicts
+    ``re_per_s, freq_hz, instability`` ("divergence", "hunting", ..., :func:`classify_roots`)
+    ``, kind, wheelset_share``."""
+    c = classify_roots(e, re_tol=re_tol)
+    idx = np.flatnonzero(c["unstable"] & c["upper"])
+    return [_root(e, c, int(j)) for j in idx[np.argsort(-e["s"].real[idx])]]
+
+
+def max_root(e: dict, *, re_tol: float = RE_NEUTRAL) -> int:
+    """Index of the root with the largest real part among all non-neutral roots (any
+    frequency, real or complex; :func:`classify_roots`); -1 if there is none."""
+    c = classify_roots(e, re_tol=re_tol)
+    idx = np.flatnonzero(np.isfinite(e["s"]) & ~c["neutral"])
+    if idx.size == 0:
+        return -1
+    return int(idx[np.argmax(e["s"].real[idx])])
+
+
+def _real_roots(e: dict, *, re_tol: float = RE_NEUTRAL, re_min: float = -1.0, n: int = 4) -> list:
+    """Up to ``n`` largest non-neutral real roots above ``re_min`` (1/s), largest first."""
+    c = classify_roots(e, re_tol=re_tol)
+    sel = np.flatnonzero(np.isfinite(e["s"]) & ~c["neutral"] & (c["freq_hz"] < F_REAL)
+                         & c["upper"] & (e["s"].real > re_min))
+    return sorted((float(e["s"][j].real) for j in sel), reverse=True)[:n]
+
+
 def linear_scene(scn: Scenario) -> Scenario:
     """The smooth version of a scene that the linearisation needs (module docstring)."""
     # mjd_transitionFD supports the Euler-type integrators only (not RK4): semi-implicit Euler
@@ -375,9 +458,22 @@ KINDS = ("carbody lateral", "carbody yaw", "wheelsets")
 def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False,
                           v_grid_kmh=None, tol_kmh: float = 1.0, time_domain: bool = True,
                           td_duration_s: float = 20.0) -> dict:
-    """Linear critical speed: the lowest speed at which an oscillatory eigenvalue's real part
-    crosses zero (any mode, the usual definition), with the kind of that mode, and the first
-    crossing of each kind of mode (:func:`eigen`) on the speed grid, refined by bisection.
+    """Linear stability over a speed grid: every root with a positive real part, and the speeds
+    at which the linearised system loses stability.
+
+    At each speed every root of the linearised scene is classified (:func:`classify_roots`):
+    neutral (rigid-body), or stable/unstable, and an unstable one is a "divergence" (real root:
+    static instability, e.g. negative local conicity about the centred position) or "hunting"
+    (oscillatory, lateral mode: flutter), etc. ``linear_critical_speed_kmh`` is the lowest speed
+    at which the largest real part of any non-neutral root crosses zero (bisection to
+    ``tol_kmh``), provided the system is stable at the lowest speed examined; ``stability``
+    says in words which case it is ("critical speed", "unstable at every speed examined",
+    "unstable at the lowest speed examined", "stable at every speed examined"), with the speed
+    ranges where it is unstable and the kinds of unstable roots, so that a missing critical
+    speed never reads as "stable". ``hunting_critical_speed_kmh`` is the previous, narrower
+    definition (an oscillatory root of 0.3-15 Hz crosses zero), ``divergence_speed_kmh`` the
+    zero crossing of the largest real root; the first crossing of each kind of oscillatory mode
+    (:func:`eigen`) and the tracked oscillatory modes (:func:`track_modes`) are reported too.
 
     ``time_domain``: the same smooth scene integrated in time (the scenario's integrator and
     step), bisection with the "lateral" criterion (:func:`_is_stable`: the carbody must settle
@@ -388,7 +484,7 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
     if not (tol_kmh > 0.0):
         raise ValueError(f"tol_kmh must be > 0 km/h, got {tol_kmh!r}")
     lin = linear_scene(scn)
-    grid = list(v_grid_kmh or np.arange(10.0, scn.v_hi_kmh + 1e-9, 10.0))
+    grid = sorted(float(v) for v in (v_grid_kmh or np.arange(10.0, scn.v_hi_kmh + 1e-9, 10.0)))
     table = []
     memo = {}
     eig = {}
@@ -415,11 +511,25 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
                "wheelset_share": float(e["wheelset_share"][ia]) if ia >= 0 else math.nan}
         for kd in KINDS:
             row[f"re_{kd}"], row[f"freq_hz_{kd}"] = mode(least_damped(e["s"], e["kind"], kd))
+        im = max_root(e)
+        top = _root(e, classify_roots(e), im) if im >= 0 else None
+        row["max_root"] = top
+        row["re_max"] = top["re_per_s"] if top else math.nan
+        real = _real_roots(e)
+        row["real_roots_per_s"] = real
+        row["re_divergence"] = real[0] if real else math.nan
+        row["unstable_roots"] = unstable_roots(e)
         table.append(row)
         memo[float(v)] = row
         if progress:
-            print(f"  {v:7.2f} km/h: least damped {re_a:+.4f} 1/s at {f_a:.3f} Hz ({row['kind']})",
-                  flush=True)
+            line = f"  {v:7.2f} km/h: least damped oscillatory {re_a:+.4f} 1/s at {f_a:.3f} Hz ({row['kind']})"
+            un = row["unstable_roots"]
+            if un:
+                line += f"; UNSTABLE, {len(un)} root{'s' if len(un) > 1 else ''} Re s > 0: " + ", ".join(
+                    f"{r['instability']} {r['re_per_s']:+.3f} 1/s" + (f" at {r['freq_hz']:.3f} Hz" if
+                                                                         r["instability"] != "divergence" else "")
+                    + f" ({r['kind']})" for r in un[:3]) + (" ..." if len(un) > 3 else "")
+            print(line, flush=True)
         return row
 
     rows = [re_at(v) for v in grid]
@@ -438,22 +548,60 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
                 return 0.5 * (lo + hi)
         return None
 
-    crit = crossing("re")
-    first = min((r for r in table if crit is not None and r["re"] >= 0 and r["speed_kmh"] >= crit - tol_kmh),
-                key=lambda r: r["speed_kmh"], default=None)
+    unstable_at = [r["re_max"] >= 0 for r in rows]      # nan (no root at all) reads as stable
+    ranges = []
+    for v, u in zip(grid, unstable_at):
+        if u and ranges and ranges[-1][1] == prev:
+            ranges[-1][1] = v
+        elif u:
+            ranges.append([v, v])
+        prev = v
+    kinds_unstable = sorted({r["instability"] for row in rows for r in row["unstable_roots"]})
+    span = f"{grid[0]:g}-{grid[-1]:g} km/h"
+    crit = None
+    if all(unstable_at):
+        status = "unstable at every speed examined"
+        note = (f"linearised system unstable at every speed examined ({span}): "
+                f"{', '.join(kinds_unstable)}; no critical speed (not 'stable')")
+    elif unstable_at[0]:
+        status = "unstable at the lowest speed examined"
+        note = (f"linearised system unstable at the lowest speed examined ({grid[0]:g} km/h): "
+                f"{', '.join(kinds_unstable)}; unstable in {ranges} km/h; no critical speed")
+    elif not any(unstable_at):
+        status = "stable at every speed examined"
+        note = f"linearised system stable at every speed examined ({span})"
+    else:
+        crit = crossing("re_max")
+        status = "critical speed"
+        note = f"linearised system stable below {crit:.1f} km/h; unstable in {ranges} km/h ({span} examined)"
+    if crit is not None:
+        first = min((r for r in table if r["re_max"] >= 0 and r["speed_kmh"] >= crit - tol_kmh),
+                    key=lambda r: r["speed_kmh"], default=None)
+    else:
+        first = rows[0] if unstable_at[0] else None
     per_kind = {kd: crossing(f"re_{kd}") for kd in KINDS}
+    hunting = crossing("re")
+    divergence = crossing("re_divergence")
     speeds = _tracking_speeds(grid, eigen_at, tol_kmh)
     tracked = _tracked_crossings(track_modes([eigen_at(v) for v in speeds]), eigen_at, tol_kmh)
     res = {"scenario": scn.name, "method": "linear (Kalker), no Coulomb friction",
            "linear_critical_speed_kmh": crit,
-           "definition": "lowest speed at which the real part of an oscillatory eigenvalue (0.3-15 Hz) "
-                         "crosses zero",
-           "first_unstable_mode": ({"speed_kmh": first["speed_kmh"], "kind": first["kind"],
-                                    "freq_hz": first["freq_hz"], "re_per_s": first["re"],
-                                    "wheelset_share": first["wheelset_share"]} if first else None),
+           "stability": {"status": status, "speeds_examined_kmh": [grid[0], grid[-1]],
+                         "unstable_ranges_kmh": ranges, "unstable_root_types": kinds_unstable,
+                         "note": note},
+           "definition": "lowest speed at which the largest real part of any non-neutral root (real: "
+                         "divergence, or oscillatory at any frequency: hunting/flutter) crosses zero, "
+                         "the system being stable at the lowest speed examined",
+           "hunting_critical_speed_kmh": hunting,
+           "hunting_definition": "lowest speed at which the real part of an oscillatory eigenvalue "
+                                 "(0.3-15 Hz) crosses zero",
+           "divergence_speed_kmh": divergence,
+           "first_unstable_mode": ({"speed_kmh": first["speed_kmh"], **first["max_root"]} if first else None),
            "first_crossing_by_kind_kmh": per_kind,
            "tracked_modes": tracked,
            "eigen_scan": sorted(table, key=lambda r: r["speed_kmh"])}
+    if progress:
+        print(f"  {note}", flush=True)
     if time_domain:
         # the same smooth scene integrated in time (RK4, the scenario's step): bisection on decay
         # released from a small offset (0.3 mm): the linearisation is about small amplitude, and
@@ -470,7 +618,7 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
         out = pathlib.Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         (out / "linear_critical_speed.json").write_text(json.dumps(runner._jsonable(res), indent=2) + "\n")
-        _root_locus(tracked, out / "root_locus.png", scn.name)
+        _root_locus(tracked, res["eigen_scan"], out / "root_locus.png", scn.name)
     return res
 
 
@@ -537,13 +685,29 @@ def _tracked_crossings(tracks: list, eigen_at, tol_kmh: float) -> list:
     return out
 
 
-def _root_locus(tracked: list, path, name: str) -> None:
-    """Re s against speed of the tracked modes that come within 1 1/s of zero (axis clipped to
-    -1.5 ... 1.5 1/s, the region of the crossings)."""
+def _locus_ylim(curves: dict, floor: float = 1.5, margin: float = 0.08) -> tuple:
+    """y range of the root locus: at least -floor ... floor (the region of the hunting
+    crossings), widened to include every plotted root above it (an unstable root must never be
+    clipped off the figure: the cone 0.4's +15.5 1/s at 250 km/h, the worn profile's
+    divergence)."""
+    top = max((max(y) for _, y in curves.values() if len(y)), default=0.0)
+    hi = max(floor, top + margin * max(top, floor))
+    return (-floor, hi)
+
+
+def _root_locus(tracked: list, scan: list, path, name: str) -> None:
+    """Re s against speed of the tracked oscillatory modes that come within 1 1/s of zero and of
+    the largest non-neutral real roots (divergence branches, by rank at each speed) above
+    -1 1/s; y axis from -1.5 1/s up to above the largest plotted root (:func:`_locus_ylim`)."""
     from viz import figures
     curves = {tr["label"]: (tr["speeds_kmh"], tr["re_per_s"]) for tr in tracked
               if max(tr["re_per_s"]) > -1.0}
+    scan = sorted(scan, key=lambda r: r["speed_kmh"])
+    for k in range(2):
+        pts = [(r["speed_kmh"], r["real_roots_per_s"][k]) for r in scan if len(r["real_roots_per_s"]) > k]
+        if pts and max(p[1] for p in pts) > -1.0:
+            curves[f"real root {k + 1} (divergence if > 0)"] = ([p[0] for p in pts], [p[1] for p in pts])
     if curves:
         figures.series_grid(None, curves, path, xlabel="speed (km/h)", ylabel="Re s (1/s)",
-                            title=f"{name}: tracked lateral modes (MAC), linear scene",
-                            ylim=(-1.5, 1.5))
+                            title=f"{name}: tracked lateral modes (MAC) and real roots, linear scene",
+                            ylim=_locus_ylim(curves))

@@ -96,6 +96,13 @@ def test_tracked_crossings_of_the_04_cone_vehicle():
     assert v_ws is not None
     assert body[0]["crossing"]["speed_kmh"] == pytest.approx(v_ws, abs=2 * tol)
     assert body[0]["crossing"]["speed_kmh"] > 45.0
+    # (3) Positive conicity (0.4 everywhere on the cone): no real positive root at any speed
+    #     (free wheelset: P(s) > 0 for s >= 0, tests/sim/test_stability_roots.py), so the
+    #     any-root critical speed is the hunting one and the first unstable root is hunting.
+    assert res["stability"]["status"] == "critical speed"
+    assert all(r["instability"] != "divergence" for row in res["eigen_scan"] for r in row["unstable_roots"])
+    assert res["linear_critical_speed_kmh"] == pytest.approx(res["hunting_critical_speed_kmh"], abs=2 * tol)
+    assert res["first_unstable_mode"]["instability"] == "hunting"
 
 
 def test_linear_critical_speed_refuses_a_non_positive_tolerance():
