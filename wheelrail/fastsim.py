@@ -87,12 +87,22 @@ def fastsim_batch(a, b, fn, xi, eta, phi, *, mu, E=2.1e11, nu=0.28, grid=(20, 20
                             _BOUND[bound], _flex_code(flexibility), out)
 
 
+_OPTIONS = ("flexibility", "totals_only")
+
+
+def _method_options(name, options):
+    bad = sorted(set(options) - set(_OPTIONS))
+    if bad:
+        raise ValueError(f"method {name!r} takes options {list(_OPTIONS)}, got {bad}")
+    return options
+
+
 def _parabolic(inp, grid, **options):
-    return fastsim(inp, grid, bound="parabolic", **options)
+    return fastsim(inp, grid, bound="parabolic", **_method_options("fastsim", options))
 
 
 def _elliptic(inp, grid, **options):
-    return fastsim(inp, grid, bound="elliptic", **options)
+    return fastsim(inp, grid, bound="elliptic", **_method_options("fastsim-elliptic", options))
 
 
 register_method("fastsim", _parabolic,

@@ -93,3 +93,15 @@ def test_property_bounded_and_finite(c, method, flexibility, grid):
 def test_property_linear_finite(c):
     r = creep_forces(**c, method="linear")
     assert all(math.isfinite(v) for v in (r.fx, r.fy, r.mz))
+
+
+@pytest.mark.parametrize("method", ["fastsim", "fastsim-elliptic"])
+def test_fastsim_unknown_option_is_a_value_error_naming_the_valid_ones(method):
+    with pytest.raises(ValueError, match=r"takes options \['flexibility', 'totals_only'\], got \['tol'\]"):
+        creep_forces(**OK, mu=0.3, method=method, tol=1e-3)
+
+
+def test_linear_theory_gives_no_force_without_load():
+    """fn = 0: no contact (README); the linear theory itself would not depend on fn."""
+    r = creep_forces(**{**OK, "fn": 0.0}, mu=0.3, method="linear")
+    assert (r.fx, r.fy, r.mz) == (0.0, 0.0, 0.0)
