@@ -270,7 +270,8 @@ class ExactSolver:
         residual is <= ``tol`` or, with ``ftol > 0``, when the force-weighted step
         ``sum |f_I| / sum mu pn_I`` (bound on the force change of the last step in units of
         mu fn) is <= ``ftol``: a cheaper test for a given force accuracy (in that study
-        ``ftol = 3e-6`` left errors up to 2e-6 mu fn, ``ftol = 1e-5`` up to 6e-6 mu fn with
+        ``ftol = 3e-6`` left errors up to 2e-6 mu fn, ``ftol = 1e-5`` up to 6e-6 mu fn (8.3e-6 in
+        the 2340 warm solves of the session-5 stress test: a step bound, not an error bound) with
         half the warm-start iterations of the default; default off; ``residual`` stays the
         max-norm step). Raises :class:`ConvergenceError` otherwise (``on_fail="return"``
         returns with ``converged=False`` instead).
