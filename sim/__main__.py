@@ -1,8 +1,15 @@
-"""Command line: ``python -m sim {run, recompute, critical-speed, linear, dt-study, max-dt, study, sweep} ...``."""
+"""Command line: ``python -m sim {run, recompute, critical-speed, linear, dt-study, max-dt, study, sweep} ...``.
+
+Exit codes: 0 the run(s) ended "ok" (or the command finished); 2 bad input (one line
+"error: ..." on stderr, nothing run); 3 a run ended "derailed"; 4 a run ended "diverged"
+(numerical blow-up or a failed creep-force solve). With 3 and 4 every output is still written.
+Set SIM_TRACEBACK=1 to get the full traceback of an input error.
+"""
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import pathlib
 import sys
 
@@ -12,8 +19,20 @@ HERE = pathlib.Path(__file__).resolve().parent
 STUDY = ("study_0.18", "study_0.40", "study_0.05")
 
 
+#: Exit code of a finished run by its status (module doc).
+EXIT_OK, EXIT_INPUT, EXIT_DERAILED, EXIT_DIVERGED = 0, 2, 3, 4
+EPILOG = ("exit codes: 0 ok; 2 bad input (one line 'error: ...' on stderr); 3 a run ended "
+          "'derailed'; 4 a run ended 'diverged' (numerical blow-up or failed creep-force solve; "
+          "outputs are still written for 3 and 4)")
+
+
+def exit_code(status: str) -> int:
+    """The exit code of a run that ended with ``status``."""
+    return {"ok": EXIT_OK, "derailed": EXIT_DERAILED}.get(status, EXIT_DIVERGED)
+
+
 def _print_summary(s: dict) -> None:
-    keys = ("scenario", "status", "stable", "growth_rate_per_s", "wavelength_m", "frequency_hz",
+    keys = ("scenario", "status", "status_reason", "stable", "growth_rate_per_s", "wavelength_m", "frequency_hz",
             "max_abs_wheelset_y_m", "peak_fy_N", "wall_s", "simulated_s")
     print(json.dumps({k: s.get(k) for k in keys}, default=str))
 
@@ -44,12 +63,15 @@ def cmd_run(a) -> int:
         from viz.rerun_log import write_run_recording
         rec = write_run_recording(out, log_every=a.log_every, patch_every=a.patch_every)
         print(f"wrote {rec}")
-    return 0
+    code = exit_code(s["status"])
+    if code:
+        print(f"{s['scenario']}: {s['status']}: {s.get('status_reason')} (exit code {code})", file=sys.stderr)
+    return code
 
 
 def cmd_recompute(a) -> int:
     from . import recompute
-    path = recompute.main(pathlib.Path(a.run_dir))
+    path = recompute.main(pathlib.Path(a.run_dir), force=a.force)
     print(f"wrote {path}")
     return 0
 
@@ -89,7 +111,8 @@ def cmd_maxdt(a) -> int:
     from . import numerics
     scn = scenario.load(a.scenario)
     out = pathlib.Path(a.out or f"out/{scn.name}_numerics")
-    res = numerics.max_stable_dt(scn, duration=a.duration, out_dir=out, progress=not a.quiet)
+    res = numerics.max_stable_dt(scn, duration=a.duration, integrators=tuple(a.integrators), out_dir=out,
+                                 progress=not a.quiet)
     print(json.dumps({k: {kk: vv for kk, vv in v.items() if kk != "runs"} for k, v in res["integrators"].items()},
                      indent=1, default=str))
     return 0
@@ -108,6 +131,7 @@ def cmd_study(a) -> int:
         s, _ = runner.run(scn, out / name, progress=not a.quiet)
         _print_summary(s)
         rows.append(s)
+    code = max(exit_code(r["status"]) for r in rows)
     (out / "study_summary.json").write_text(json.dumps(runner._jsonable(rows), indent=2) + "\n")
     # hooks: the contact-demo curves (cheap) and, when present, the recompute comparison
     extras = () if a.no_extras else (("sim.contact_demo", "creep-force curves"),
@@ -122,7 +146,10 @@ def cmd_study(a) -> int:
         except Exception as e:  # keep the study's results even if an add-on fails
             print(f"{mod} ({what}) failed: {e}", file=sys.stderr)
     print(f"wrote {out}/study_summary.json and one folder per scene")
-    return 0
+    if code:
+        bad = ", ".join(f"{r['scenario']} {r['status']}" for r in rows if r["status"] != "ok")
+        print(f"study: {bad} (exit code {code})", file=sys.stderr)
+    return code
 
 
 def main(argv=None) -> int:
@@ -130,67 +157,81 @@ def main(argv=None) -> int:
     if argv[:1] == ["sweep"]:          # its own parser (sim/sweep.py)
         from . import sweep
         return sweep.cli(argv[1:])
-    ap = argparse.ArgumentParser(prog="python -m sim", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python -m sim", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("sweep", help="parameter sweep on Dask: python -m sim sweep SWEEP.toml (see sim/sweep.py)")
-    r = sub.add_parser("run", help="simulate one scenario TOML")
-    r.add_argument("scenario")
-    r.add_argument("--out")
-    r.add_argument("--method", choices=scenario.METHODS)
-    r.add_argument("--speed-kmh", type=float)
-    r.add_argument("--duration", type=float)
-    r.add_argument("--dt", type=float)
-    r.add_argument("--integrator", choices=("RK4", "Euler"))
-    r.add_argument("--mu", type=float)
-    r.add_argument("--quiet", action="store_true")
+    dt_help = (f"time step (s); overrides [run] dt_s; allowed (0, {scenario.MAX_DT_S['RK4']:g}] for RK4, "
+               f"(0, {scenario.MAX_DT_S['Euler']:g}] for Euler (explicit creep forces; sim/scenario.py MAX_DT_S)")
+    r = sub.add_parser("run", help="simulate one scenario TOML", epilog=EPILOG)
+    r.add_argument("scenario", help="scenario file (TOML, sim/scenario.py; e.g. sim/scenarios/study_0.18.toml)")
+    r.add_argument("--out", help="output folder (default out/<scenario name>)")
+    r.add_argument("--method", choices=scenario.METHODS, help="creep-force method; overrides [run] method")
+    r.add_argument("--speed-kmh", type=float, help="vehicle speed (km/h); overrides [run] speed_kmh")
+    r.add_argument("--duration", type=float, help="simulated time (s); overrides [run] duration_s")
+    r.add_argument("--dt", type=float, help=dt_help)
+    r.add_argument("--integrator", choices=scenario.INTEGRATORS, help="MuJoCo integrator; overrides [run] integrator")
+    r.add_argument("--mu", type=float, help=f"friction coefficient (1) in [{scenario.MU_RANGE[0]:g}, "
+                   f"{scenario.MU_RANGE[1]:g}]; overrides [run] mu")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--rrd", action="store_true", help="also write DIR/recording.rrd (Rerun)")
-    r.add_argument("--log-every", type=int, default=1, help="recording: every N-th logged sample")
+    r.add_argument("--log-every", type=int, default=1,
+                   help="recording: log every N-th logged sample (N >= 1; samples are [run] log_dt_s apart, s)")
     r.add_argument("--patch-every", type=int, default=10,
                    help="recording: contact patches every N-th sample (0: none)")
     r.set_defaults(fn=cmd_run)
     rc = sub.add_parser("recompute", help="recompute one hunting cycle's creep forces with every "
                         "method against the exact solver (RUN_DIR/comparison.csv)")
-    rc.add_argument("run_dir")
+    rc.add_argument("run_dir", help="folder of a finished run (timeseries.npz, summary.json)")
+    rc.add_argument("--force", action="store_true",
+                    help="compare even when the run has less than one full hunting cycle")
     rc.set_defaults(fn=cmd_recompute)
     c = sub.add_parser("critical-speed", help="time-domain critical speed (bisection on decay)")
-    c.add_argument("scenario")
-    c.add_argument("--out")
-    c.add_argument("--method", choices=scenario.METHODS)
+    c.add_argument("scenario", help="scenario file (TOML); [critical_speed] gives v_lo_kmh, v_hi_kmh, tol_kmh, duration_s")
+    c.add_argument("--out", help="output folder (default out/<scenario name>_critical)")
+    c.add_argument("--method", choices=scenario.METHODS, help="creep-force method; overrides [run] method")
     c.add_argument("--mode", choices=("bisection", "ramp"), default="bisection")
     c.add_argument("--criterion", choices=("wheelsets", "lateral"), default="wheelsets",
                    help="wheelsets: the lateral wheelset motion must decay (the study's); lateral: "
                         "the carbody's lateral and yaw motion too")
-    c.add_argument("--quiet", action="store_true")
+    c.add_argument("--quiet", action="store_true", help="no progress output")
     c.set_defaults(fn=cmd_critical)
     li = sub.add_parser("linear", help="linear critical speed from eigenvalues (mjd_transitionFD)")
-    li.add_argument("scenario")
-    li.add_argument("--out")
-    li.add_argument("--quiet", action="store_true")
+    li.add_argument("scenario", help="scenario file (TOML)")
+    li.add_argument("--out", help="output folder (default out/<scenario name>_linear)")
+    li.add_argument("--quiet", action="store_true", help="no progress output")
     li.set_defaults(fn=cmd_linear)
     t = sub.add_parser("dt-study", help="time-step convergence (dt, dt/2, ...) of one scenario")
-    t.add_argument("scenario")
-    t.add_argument("--out")
-    t.add_argument("--integrators", nargs="+", default=["RK4", "Euler"])
-    t.add_argument("--dt0", type=float, default=1e-3)
-    t.add_argument("--n", type=int, default=5)
-    t.add_argument("--duration", type=float, default=3.0)
-    t.add_argument("--quiet", action="store_true")
+    t.add_argument("scenario", help="scenario file (TOML)")
+    t.add_argument("--out", help="output folder (default out/<scenario name>_numerics)")
+    t.add_argument("--integrators", nargs="+", default=["RK4", "Euler"], choices=scenario.INTEGRATORS)
+    t.add_argument("--dt0", type=float, default=1e-3, help="largest time step (s)")
+    t.add_argument("--n", type=int, default=5, help="number of steps dt0, dt0/2, ...")
+    t.add_argument("--duration", type=float, default=3.0, help="simulated time per run (s)")
+    t.add_argument("--quiet", action="store_true", help="no progress output")
     t.set_defaults(fn=cmd_dt)
-    x = sub.add_parser("max-dt", help="largest working time step of each MuJoCo integrator")
-    x.add_argument("scenario")
-    x.add_argument("--out")
-    x.add_argument("--duration", type=float, default=2.0)
-    x.add_argument("--quiet", action="store_true")
+    x = sub.add_parser("max-dt", help="largest time step of each integrator with the same outcome as RK4 0.25 ms")
+    x.add_argument("scenario", help="scenario file (TOML)")
+    x.add_argument("--out", help="output folder (default out/<scenario name>_numerics)")
+    x.add_argument("--duration", type=float, default=2.0, help="simulated time per run (s)")
+    x.add_argument("--integrators", nargs="+", default=["RK4", "Euler"], choices=scenario.INTEGRATORS)
+    x.add_argument("--quiet", action="store_true", help="no progress output")
     x.set_defaults(fn=cmd_maxdt)
-    s = sub.add_parser("study", help="the reference study: three conicity scenes at 90 km/h")
-    s.add_argument("--out", default="out")
-    s.add_argument("--method", choices=scenario.METHODS)
-    s.add_argument("--duration", type=float)
+    s = sub.add_parser("study", help="the reference study: three conicity scenes at 90 km/h", epilog=EPILOG)
+    s.add_argument("--out", default="out", help="output folder (one sub-folder per scene)")
+    s.add_argument("--method", choices=scenario.METHODS, help="creep-force method of every scene")
+    s.add_argument("--duration", type=float, help="simulated time per scene (s); default the scenes' 10 s")
     s.add_argument("--no-extras", action="store_true", help="skip the contact demo and the recompute")
-    s.add_argument("--quiet", action="store_true")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.set_defaults(fn=cmd_study)
     a = ap.parse_args(argv)
-    return a.fn(a)
+    try:
+        return a.fn(a)
+    except (ValueError, OSError) as e:     # bad input (scenario, options, paths): one line
+        if os.environ.get("SIM_TRACEBACK"):
+            raise
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_INPUT
 
 
 if __name__ == "__main__":

@@ -37,6 +37,9 @@ def compute(methods=None, npts=41, grid=(20, 20)):
     out = {}
     timing = {}
     for m in methods:
+        # warm-up: the first call compiles (numba JIT) or loads the method's kernels and builds
+        # its caches; JIT warm-up stays out of the timings
+        wheelrail.creep_forces(h.a, h.b, FN, *cases["eta+spin"][1], mu=MU, method=m, grid=grid)
         t0 = time.perf_counter()
         n = 0
         for name, cs in cases.items():
@@ -76,7 +79,8 @@ def main(out_dir="out", methods=None):
     patch_maps(out_dir / "patch_maps.png", maps, title="ξ = η = 1‰, φ = 0.2 1/m")
     print(f"contact demo: {len(methods)} methods -> {out_dir}/creep_curves.csv, creep_curves.png, patch_maps.png")
     for m in methods:
-        print(f"  {m:18s} {timing[m]:9.1f} us/call (Python entry, incl. validation and maps)")
+        print(f"  {m:18s} {timing[m]:9.1f} us/call (Python entry, incl. validation and maps; "
+              "after one warm-up call)")
     return out_dir
 
 

@@ -7,9 +7,9 @@ per halving; the table gives the ratio err(dt) / err(dt/2) and the observed orde
 growth rate and frequency of every run (the quantities the study reports).
 
 ``max_stable_dt``: for each integrator, steps of increasing size; a step "works" when the
-run ends with status "ok" and its growth rate and frequency stay within 5 % / 2 % of the
-finest RK4 run of the same scene. The largest working step is reported with the first
-failing one and why it failed.
+run gives the same outcome as an RK4 run at ``ref_dt`` (0.25 ms) of the same scene: the same
+status and stable/unstable verdict, growth rate and frequency within 5 % / 2 %. The largest
+working step is reported with the first failing one and why it failed.
 """
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ from .scenario import Scenario
 
 def _run(scn: Scenario, integrator: str, dt: float, duration: float) -> tuple[dict, dict]:
     s = scn.replace(integrator=integrator, timestep=dt, duration_s=duration,
-                    log_dt_s=max(scn.log_dt_s, dt)).validate()
+                    log_dt_s=max(scn.log_dt_s, dt)).validate(dt_study=True)
     return runner.run(s, None, record=False)
 
 
@@ -65,36 +65,75 @@ def dt_study(scn: Scenario, *, integrator: str = "RK4", dt0: float = 1e-3, n: in
     return res
 
 
-def max_stable_dt(scn: Scenario, *, integrators=("RK4", "Euler", "implicitfast", "implicit"),
-                  dts=(1.25e-4, 2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 4e-3), duration: float = 2.0,
-                  out_dir=None, progress: bool = False) -> dict:
-    ref, _ = _run(scn, "RK4", 1.25e-4, duration)
-    res = {"scenario": scn.name, "duration_s": duration, "reference": {
-        "integrator": "RK4", "dt": 1.25e-4, "growth_rate_per_s": ref["growth_rate_per_s"],
-        "frequency_hz": ref["frequency_hz"]}, "integrators": {}}
+#: Candidate steps of :func:`max_stable_dt` (s).
+MAX_DT_STEPS = (1.25e-4, 2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 2.5e-3, 3e-3, 4e-3, 5e-3)
+
+
+def _same_outcome(s: dict, ref: dict) -> str:
+    """Why run ``s`` differs from the reference run ``ref`` ("" when it gives the same outcome):
+    same status, same stable/unstable verdict, growth rate within 5 % (of max(|g_ref|, 0.1 1/s))
+    and frequency within 2 % of the reference's."""
+    if s["status"] != ref["status"]:
+        return f"{s['status']}: {s['status_reason']}"
+    if s["stable"] != ref["stable"]:
+        return f"stable = {s['stable']} vs {ref['stable']} (reference)"
+    if ref["status"] != "ok":
+        return ""
+    g, f = s["growth_rate_per_s"], s["frequency_hz"]
+    gr, fr = ref["growth_rate_per_s"], ref["frequency_hz"]
+    if gr is not None and math.isfinite(gr):
+        if not (g is not None and math.isfinite(g) and abs(g - gr) <= 0.05 * max(abs(gr), 0.1)):
+            return f"growth rate {g} vs {gr} 1/s (reference)"
+    if fr is not None and math.isfinite(fr):
+        if not (f is not None and math.isfinite(f) and abs(f - fr) <= 0.02 * fr):
+            return f"frequency {f} vs {fr} Hz (reference)"
+    return ""
+
+
+def max_stable_dt(scn: Scenario, *, integrators=("RK4", "Euler"), dts=MAX_DT_STEPS,
+                  duration: float = 2.0, ref_dt: float = 2.5e-4, out_dir=None,
+                  progress: bool = False) -> dict:
+    """Largest step of each integrator whose run gives the same outcome as RK4 at ``ref_dt``
+    (:func:`_same_outcome`; ``largest_ok_dt``, with ``first_failing``), trying ``dts`` in
+    increasing order; the steps go on past an accuracy failure up to the first change of
+    status (``largest_same_status_dt``, ``first_status_change``: a blow-up or a run that
+    derails where the reference does not). Only the explicit-force integrators: MuJoCo's implicit ones never
+    include callback forces (all creep and Hertz forces here) in their implicit part."""
+    ref, _ = _run(scn, "RK4", ref_dt, duration)
+    res = {"scenario": scn.name, "method": scn.method, "duration_s": duration, "reference": {
+        "integrator": "RK4", "dt": ref_dt, "status": ref["status"], "stable": ref["stable"],
+        "growth_rate_per_s": ref["growth_rate_per_s"], "frequency_hz": ref["frequency_hz"],
+        "max_abs_wheelset_y_m": ref["max_abs_wheelset_y_m"], "peak_fn_N": ref["peak_fn_N"]},
+        "integrators": {}}
+    if progress:
+        print(f"  reference RK4 dt = {ref_dt * 1e3:.4g} ms: {ref['status']}, rate "
+              f"{ref['growth_rate_per_s']}, f {ref['frequency_hz']}", flush=True)
     for integ in integrators:
-        best, fail, rows = None, None, []
-        for dt in dts:
-            s, _ = _run(scn, integ, dt, duration)
-            why = ""
-            if s["status"] != "ok":
-                why = f"{s['status']}: {s['status_reason']}"
-            else:
-                g, f = s["growth_rate_per_s"], s["frequency_hz"]
-                gr, fr = ref["growth_rate_per_s"], ref["frequency_hz"]
-                if not (g is not None and math.isfinite(g) and abs(g - gr) <= 0.05 * max(abs(gr), 0.1)):
-                    why = f"growth rate {g} vs {gr} (reference)"
-                elif not (f is not None and math.isfinite(f) and abs(f - fr) <= 0.02 * fr):
-                    why = f"frequency {f} vs {fr} Hz (reference)"
-            rows.append({"dt": dt, "ok": not why, "why": why, "growth_rate_per_s": s["growth_rate_per_s"],
-                         "frequency_hz": s["frequency_hz"], "wall_per_sim_s": s["wall_s"] / max(s["simulated_s"], 1e-9)})
+        best, fail, same_status, status_fail, rows = None, None, None, None, []
+        for dt in sorted(dts):
+            if integ == "RK4" and dt < ref_dt:
+                continue
+            s = ref if (integ == "RK4" and dt == ref_dt) else _run(scn, integ, dt, duration)[0]
+            why = _same_outcome(s, ref)
+            rows.append({"dt": dt, "ok": not why, "why": why, "status": s["status"],
+                         "status_reason": s["status_reason"], "stable": s["stable"],
+                         "growth_rate_per_s": s["growth_rate_per_s"], "frequency_hz": s["frequency_hz"],
+                         "max_abs_wheelset_y_m": s["max_abs_wheelset_y_m"], "peak_fn_N": s["peak_fn_N"],
+                         "simulated_s": s["simulated_s"],
+                         "wall_per_sim_s": s["wall_s"] / max(s["simulated_s"], 1e-9)})
             if progress:
-                print(f"  {integ} dt = {dt * 1e3:.4g} ms: {'ok' if not why else why}", flush=True)
-            if why:
+                print(f"  {integ} dt = {dt * 1e3:.4g} ms: {'same outcome' if not why else why}", flush=True)
+            if why and fail is None:
                 fail = {"dt": dt, "why": why}
-                break
-            best = dt
-        res["integrators"][integ] = {"largest_ok_dt": best, "first_failing": fail, "runs": rows}
+            if fail is None:
+                best = dt
+            if s["status"] != ref["status"]:
+                status_fail = {"dt": dt, "why": f"{s['status']}: {s['status_reason']}"}
+                break                  # a larger step only gets worse: stop at the first status change
+            same_status = dt
+        res["integrators"][integ] = {"largest_ok_dt": best, "first_failing": fail,
+                                     "largest_same_status_dt": same_status,
+                                     "first_status_change": status_fail, "runs": rows}
     if out_dir is not None:
         out = pathlib.Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)

@@ -16,8 +16,13 @@ Fig. 12 the traction and the adhesion/slip map at the instant of peak lateral fo
    one full period, and y = 0 is not biased by a mean taken over a growing, decaying or
    incomplete record like the record's own mean would be; crossings only count when the
    signal has left a band of ±5 % of its largest excursion in between, so noise around zero
-   does not start a cycle). Runs with fewer than two such up-crossings (the motion died out
-   within one cycle) use the whole record, and say so. ``cycle=(t0, t1)`` overrides.
+   does not start a cycle). A record with fewer than two such up-crossings holds no full
+   hunting cycle (the run stopped early, e.g. derailed or diverged, or the motion died out
+   within one cycle): it is refused (ValueError), since the study's comparison is over one
+   cycle and any other window is not comparable with Figs. 9-11; ``force=True``
+   (``python -m sim recompute --force``) compares the whole record instead, and says so.
+   ``cycle=(t0, t1)`` overrides. A run that did not end "ok" is compared with a warning on
+   stderr, and its status is recorded in ``comparison.json`` (``run_status``, ...).
 2. **Inputs.** ``a, b, fn, xi, eta, phi, mu`` of the contact ``contact`` (default
    ``(1, 1, "auto")``, the study's right rear wheel) at every logged step inside the cycle with
    ``fn > 0`` (at most ``max_steps``, evenly thinned). ``"auto"`` takes, per step, the wheel's
@@ -69,6 +74,10 @@ COLUMNS = ("method", "fx_max_err_N", "fy_max_err_N", "fx_rms_err_N", "fy_rms_err
            "us_per_call")
 INPUTS = ("a", "b", "fn", "xi", "eta", "phi")
 BAND = 0.05
+
+
+class NoCycleError(ValueError):
+    """The run's record holds less than one full hunting cycle (module doc, step 1)."""
 
 
 def up_crossings(t, y, *, band=BAND):
@@ -246,7 +255,8 @@ def _scene_label(summary, run_dir):
 
 
 def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
-         exact_grid=EXACT_GRID, max_steps=150, options=None, figures=True, quiet=False):
+         exact_grid=EXACT_GRID, max_steps=150, options=None, figures=True, quiet=False,
+         force=False):
     """Recompute one hunting cycle of ``run_dir`` with every method; returns the path of
     ``run_dir/comparison.csv``.
 
@@ -254,7 +264,9 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
     the first full cycle, module doc); ``contact``: ``(wheelset, side, point)``, point 0, 1 or
     ``"auto"`` (module doc); ``grid``:
     FASTSIM grid (default: the run's, else 20 x 20); ``exact_grid``: the exact solver's grid;
-    ``options``: {method: dict of extra ``creep_forces`` options}.
+    ``options``: {method: dict of extra ``creep_forces`` options}; ``force``: compare the
+    whole record of a run that holds less than one full hunting cycle (module doc, step 1)
+    instead of refusing it.
 
     A folder without ``timeseries.npz`` whose sub-folders are runs (the output of
     ``python -m sim study --out DIR``) is compared run by run and gathered by :func:`summarize`
@@ -264,10 +276,18 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
     if d.is_dir() and not (d / "timeseries.npz").exists():
         runs = sorted(p.parent for p in d.glob("*/timeseries.npz"))
         if runs:
+            done = []
             for r in runs:
-                main(r, methods, cycle, contact=contact, grid=grid, exact_grid=exact_grid,
-                     max_steps=max_steps, options=options, figures=figures, quiet=quiet)
-            text = summarize(runs, d)
+                try:
+                    main(r, methods, cycle, contact=contact, grid=grid, exact_grid=exact_grid,
+                         max_steps=max_steps, options=options, figures=figures, quiet=quiet,
+                         force=force)
+                    done.append(r)
+                except NoCycleError as e:      # one short run does not stop the others
+                    sys.stderr.write(f"recompute: skipped: {e}\n")
+            if not done:
+                raise NoCycleError(f"{d}: no run with a full hunting cycle to compare")
+            text = summarize(done, d)
             if not quiet:
                 print(text)
             return d / "comparison_summary.md"
@@ -289,7 +309,23 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
     g = tuple(grid) if grid is not None else tuple(summary.get("grid") or DEFAULT_GRID)
     grids = {m: g for m in methods}
     grids[REFERENCE] = tuple(exact_grid)
+    status = summary.get("status")
+    t_rec = np.asarray(ts["t"], float)
+    sim_s = float(np.nanmax(t_rec)) if t_rec.size else 0.0
+    run_note = ""
+    if status is not None and status != "ok":
+        run_note = (f"the run ended {status!r} at t = {sim_s:.3f} s ({summary.get('status_reason', '')}): "
+                    "its contact conditions are those of a failed run")
+        sys.stderr.write(f"recompute: warning: {run_dir}: {run_note}\n")
     inp = cycle_inputs(ts, summary, contact=contact, cycle=cycle, max_steps=max_steps)
+    if cycle is None and inp["how"].startswith("whole record"):
+        if not force:
+            raise NoCycleError(
+                f"{run_dir}: the record ({sim_s:.3f} s, run status {status or 'unknown'}) holds less than one "
+                f"full hunting cycle ({inp['how']}); the study compares one cycle: give cycle=(t0, t1), "
+                "or force=True (python -m sim recompute --force) to compare the whole record")
+        sys.stderr.write(f"recompute: warning: {run_dir}: less than one full hunting cycle; "
+                         "comparing the whole record (forced)\n")
     failures = {}
     forces, us = recompute(inp, methods, grids, options, failures)
     rows = error_rows(forces, us, reference)
@@ -314,6 +350,9 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
         "run_dir": str(run_dir), "scene": _scene_label(summary, run_dir),
         "conicity": summary.get("conicity"), "speed_kmh": summary.get("speed_kmh"),
         "run_method": summary.get("method"), "contact": list(contact),
+        "run_status": status, "run_status_reason": summary.get("status_reason"),
+        "run_simulated_s": sim_s, "run_note": run_note, "forced_whole_record": bool(
+            cycle is None and inp["how"].startswith("whole record")),
         "reference": reference, "reference_note": note, "failures": failures,
         "cycle_s": list(inp["cycle"]), "cycle_how": inp["how"], "n_steps": int(inp["t"].size),
         "grids": {m: list(grids[m]) for m in methods},
@@ -425,6 +464,7 @@ def summarize(run_dirs, out_dir):
                          f"| {r['fy_max_err_N']:.0f} | {r['fx_rms_err_N']:.0f} | {r['fy_rms_err_N']:.0f} "
                          f"| - | {r['us_per_call']:.1f} |")
     notes = sorted({metas[k]["reference_note"] for k in order if metas[k]["reference_note"]})
+    notes += [f"{k}: {metas[k]['run_note']}" for k in order if metas[k].get("run_note")]
     text = ("Errors of each method against the reference "
             f"({', '.join(sorted(refs))}) over one hunting cycle of the right rear wheel "
             "(`python -m sim recompute RUN_DIR`).\n\n" + "\n".join(lines) + "\n")
@@ -438,10 +478,10 @@ def summarize(run_dirs, out_dir):
 
 
 if __name__ == "__main__":      # python -m sim.recompute RUN_DIR [RUN_DIR ...]
-    dirs = sys.argv[1:]
+    dirs = [a for a in sys.argv[1:] if a != "--force"]
     if not dirs:
-        sys.exit("usage: python -m sim.recompute RUN_DIR [RUN_DIR ...]")
+        sys.exit("usage: python -m sim.recompute [--force] RUN_DIR [RUN_DIR ...]")
     for d in dirs:
-        main(d)
+        main(d, force="--force" in sys.argv)
     if len(dirs) > 1:
         print(summarize(dirs, pathlib.Path(dirs[0]).parent))

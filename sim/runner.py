@@ -8,7 +8,11 @@ forward velocity when it forms the creepages; logged positions add ``V t`` back,
 Statuses: ``"ok"``; ``"derailed"`` when a wheelset leaves its contact table (the lateral
 range where the geometry knows a contact: beyond it the flange climbs or the wheel drops)
 or lifts off both rails; ``"diverged"`` when the state turns non-finite, MuJoCo reports a bad
-acceleration, a velocity exceeds physical bounds, or the creep-force method fails (the exact
+acceleration, a velocity exceeds physical bounds, a normal force exceeds 10x the static wheel
+load, a wheelset is off both rails for 50 ms while its lateral displacement is still within the
+flange clearance (it cannot have climbed: a numerical blow-up, its reason starts with
+``"numerical: try a smaller dt"``; beyond the clearance it is "derailed"), or the creep-force
+method fails (the exact
 solver did not converge: :func:`sim.coupling.failure`; with method "exact" the run is stepped
 one time step at a time so it stops right after the failing step). A run that stops early keeps everything
 logged until then and says why.
@@ -128,6 +132,8 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
     t_start = d.time
     i = 0
     lift_count = 0
+    lift_ymax = np.zeros(nws)               # largest |y| of each lifted wheelset while lifted
+    clearance = flange_clearance(sim.table)
     single_steps = int(d.userdata[coupling.H_METHOD]) == coupling.METHODS["exact"]
     w_static = sim.info.total_mass * builder.G / (2 * nws)
     while True:
@@ -164,23 +170,28 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
         if fail is not None:
             status, why = "diverged", _failure_reason(fail, d.time, dt)
         elif not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-            status, why = "diverged", f"non-finite state at t = {d.time:.4f} s"
+            status, why = "diverged", f"{NUMERICAL}: non-finite state at t = {d.time:.4f} s"
         elif d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
-            status, why = "diverged", f"MuJoCo bad acceleration (mjWARN_BADQACC) at t = {d.time:.4f} s"
+            status, why = "diverged", f"{NUMERICAL}: MuJoCo bad acceleration (mjWARN_BADQACC) at t = {d.time:.4f} s"
         elif np.max(np.abs(d.qvel)) > 50.0 * max(V / sim.table.r0, 10.0):
-            status, why = "diverged", f"velocity beyond physical bounds at t = {d.time:.4f} s"
+            status, why = "diverged", f"{NUMERICAL}: velocity beyond physical bounds at t = {d.time:.4f} s"
         elif max(np.nanmax(out[:nws, :, :, coupling.O_FN]), np.nanmax(hid[:nws, :, coupling.O_FN])) > 10.0 * w_static:
-            status, why = ("diverged", f"a normal force exceeds 10x the static wheel load at t = {d.time:.4f} s "
-                           "(impact or numerical instability; try a smaller dt)")
+            status, why = ("diverged", f"{NUMERICAL}: a normal force exceeds 10x the static wheel load at "
+                           f"t = {d.time:.4f} s (a force explosion: numerical instability, or an impact)")
         elif nout > 0 or d.userdata[coupling.H_STATUS] > 0:   # now, or at any step since the last log
             status, why = "derailed", (f"a wheelset left the contact table (|y| > "
                                        f"{abs(sim.table.y0):.4f} m) at t = {d.time:.4f} s")
         else:
             fn_w = np.nansum(out[:nws, :, :, coupling.O_FN], axis=2) + hid[:nws, :, coupling.O_FN]
-            lifted = bool(np.any(np.all(fn_w <= 0.0, axis=1)))
-            lift_count = lift_count + 1 if lifted else 0
+            lifted_w = np.all(fn_w <= 0.0, axis=1)
+            if np.any(lifted_w):
+                lift_count += 1
+                y_now = np.abs(ser["wheelset_y"][i, :nws])
+                lift_ymax = np.where(lifted_w, np.maximum(lift_ymax, y_now), lift_ymax)
+            else:
+                lift_count, lift_ymax = 0, np.zeros(nws)
             if lift_count * every * dt > 0.05:
-                status, why = "derailed", f"a wheelset off both rails for > 50 ms at t = {d.time:.4f} s"
+                status, why = _lift_status(float(np.max(lift_ymax)), clearance, d.time)
         if (status != "ok" and stop_on_status) or i + 1 >= nlog:
             break
         if single_steps:
@@ -197,6 +208,36 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
     if progress and status != "ok":
         sys.stderr.write(f"\n{sim.scenario.name}: {status}: {why}\n")
     return ser, status, why
+
+
+#: Prefix of the reason of a run stopped by a numerical blow-up.
+NUMERICAL = "numerical: try a smaller dt"
+
+
+def flange_clearance(table) -> float:
+    """Smallest |y| (m) at which the table has a touching flange contact (contact angle above
+    ``wheelrail.geometry.FLANGE_ANGLE``); the table's lateral range when it has none (cones)."""
+    from wheelrail.geometry import FLANGE_ANGLE
+    from wheelrail._table_kernels import F_GAMMA, F_GAP
+    y = table.y0 + table.dy * np.arange(table.n)
+    touch = table.data[:, :, F_GAP, :] <= 1e-6
+    flange = np.any(touch & (table.data[:, :, F_GAMMA, :] > FLANGE_ANGLE), axis=(0, 1))
+    if np.any(flange):
+        return float(np.min(np.abs(y[flange])))
+    return float(min(abs(y[0]), abs(y[-1])))
+
+
+def _lift_status(y_max: float, clearance: float, t: float) -> tuple[str, str]:
+    """Status of a wheelset off both rails for > 50 ms. On straight ideal track a wheelset can
+    only leave both rails by climbing a flange, i.e. with its lateral displacement beyond the
+    flange clearance: that is a derailment. Lifted while still inside the clearance it cannot
+    have climbed: the integration blew up (e.g. a step too large for the contact stiffness)."""
+    if y_max < clearance:
+        return "diverged", (f"{NUMERICAL}: a wheelset off both rails for > 50 ms at t = {t:.4f} s while "
+                            f"its |y| <= {1e3 * y_max:.2f} mm is within the flange clearance "
+                            f"({1e3 * clearance:.2f} mm): it cannot have climbed a flange")
+    return "derailed", (f"a wheelset off both rails for > 50 ms at t = {t:.4f} s (flange climb: "
+                        f"|y| = {1e3 * y_max:.2f} mm beyond the flange clearance {1e3 * clearance:.2f} mm)")
 
 
 def _failure_reason(f: dict, t: float, dt: float) -> str:

@@ -53,6 +53,43 @@ from models.two_axle.builder import Options
 
 METHODS = ("none", "linear", "fastsim", "fastsim-elliptic", "exact")
 CONTACTS = ("hertz", "equivalent-elastic", "stripes")
+FLEXIBILITIES = ("three", "single")      # sim.coupling.pack: FASTSIM's L1, L2, L3 (eq. 8) or one L
+#: MuJoCo integrators a scenario may use. The implicit ones ("implicit", "implicitfast") are
+#: left out: their implicit part never includes callback forces, and every stiff force of this
+#: model (creep, Hertz) comes from the passive-force callback, so they integrate those forces
+#: exactly as semi-implicit Euler does (bit-identical runs, docs/validation/vehicle.md).
+INTEGRATORS = ("RK4", "Euler")
+#: Largest initial yaw (rad): the contact table's first-order yaw lead is validated against the
+#: exact yawed contact search up to 20 mrad (wheelrail._table_kernels.yaw_lead,
+#: tests/wheelrail/test_tables.py).
+YAW0_MAX_RAD = 0.02
+#: Friction coefficient range. wheelrail's creep-force kernels hold for any mu >= 0 (the
+#: Coulomb bound is linear in mu) and are property-tested over 0-1; values in (1, 2] are not
+#: wheel-rail friction but are kept as a numerical device that holds the creep forces in the
+#: linear regime (tests/sim/test_exact_coupling.py runs mu = 2).
+MU_RANGE = (0.0, 2.0)
+#: Largest time step (s) per integrator. The creep and Hertz forces come from the passive-force
+#: callback, i.e. explicitly in time, so a step beyond the stiff contact modes' stability limit
+#: blows up. Measured with ``python -m sim max-dt SCENE --duration 10`` (sim.numerics.max_stable_dt,
+#: FASTSIM 20x20, 90 km/h, 10 s runs against RK4 0.25 ms; 2026-12-14) on every shipped study
+#: scene (study_0.05/0.18/0.40, study_cone_0.05/0.18/0.40):
+#:
+#: * RK4: the status never changed up to 1.5 ms on any scene; the first change ("derailed"/
+#:   blow-up) came at 2 ms on study_0.18 (off both rails at 4.7 s with |y| <= 6.0 mm) and at 3 ms
+#:   on the other five. Same outcome (status, growth rate within 5 %, frequency within 2 %) up
+#:   to 1.5-2 ms on five scenes, up to 0.5 ms on study_cone_0.40 (at 1 ms its growth rate over
+#:   the saturating 10 s run is 10 % low). Bound 1 ms: 1.5x margin below the largest step
+#:   that never blew up.
+#: * Euler (semi-implicit): the status never changed up to 1 ms; first change at 1.5 ms
+#:   (study_0.18, study_0.40) or 2 ms. Bound 0.5 ms (2x margin). Euler is first order: its
+#:   growth rates are 5-25 % off at 0.25 ms and match RK4 0.25 ms only at 0.125 ms, on three
+#:   scenes; it is for speed studies, not results.
+#:
+#: Low speed (where the creep damping ~1/V is stiffest) was checked too: study_cone_0.40 at
+#: 30, 45, 60 km/h, 1 s, RK4 up to 1.5 ms: all "ok".
+MAX_DT_S = {"RK4": 1e-3, "Euler": 5e-4}
+MAX_DT_NOTE = (" (larger steps blow up on the shipped study scenes: measured with python -m sim "
+               "max-dt, see sim/scenario.py MAX_DT_S)")
 
 
 @dataclasses.dataclass
@@ -89,11 +126,25 @@ class Scenario:
             s.options = dataclasses.replace(self.options, **opts)
         return s
 
-    def validate(self) -> "Scenario":
+    def validate(self, *, dt_study: bool = False) -> "Scenario":
+        """Check every field (ValueError naming the bad value and its range). ``dt_study``:
+        allow any step MuJoCo accepts (up to 10 ms), for the studies that measure the step
+        bound itself (sim.numerics); a run reached from a scenario file or the CLI never sets it."""
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
         if self.contact not in CONTACTS:
             raise ValueError(f"contact must be one of {CONTACTS}, got {self.contact!r}")
+        if self.flexibility not in FLEXIBILITIES:
+            raise ValueError(f"flexibility must be one of {FLEXIBILITIES} (FASTSIM: three "
+                             f"flexibilities L1, L2, L3, eq. 8, or a single one), got {self.flexibility!r}")
+        if self.options.integrator not in INTEGRATORS:
+            raise ValueError(f"integrator must be one of {INTEGRATORS}, got {self.options.integrator!r}: "
+                             "MuJoCo's implicit integrators never include callback forces in their "
+                             "implicit part, and the creep and Hertz forces all come from the callback")
+        dt, dtmax = self.options.timestep, MAX_DT_S[self.options.integrator]
+        if not dt_study and not (0.0 < dt <= dtmax * (1 + 1e-9)):
+            raise ValueError(f"dt = {dt!r} s is outside the allowed range (0, {dtmax:g}] s for "
+                             f"{self.options.integrator} with explicit creep forces{MAX_DT_NOTE}")
         if self.contact != "hertz":
             if self.method not in ("fastsim", "none"):
                 raise ValueError(f"contact {self.contact!r} gives the tangential forces by its own "
@@ -108,12 +159,22 @@ class Scenario:
             raise ValueError(f"track.conicity must be in (0, 1) for a cone scene, got {self.conicity!r}")
         if self.profiles == "table" and not self.table_path:
             raise ValueError("track.table (path of a ContactTable .npz) is needed when profiles = 'table'")
-        for k, lo, hi in (("speed_kmh", 0.0, 600.0), ("duration_s", 0.0, 3600.0), ("mu", 0.0, 2.0)):
+        for k, lo, hi, unit in (("speed_kmh", 0.0, 600.0, " km/h"), ("duration_s", 0.0, 3600.0, " s"),
+                                ("mu", *MU_RANGE, ""), ("v_lo_kmh", 0.0, 600.0, " km/h"),
+                                ("v_hi_kmh", 0.0, 600.0, " km/h"), ("crit_duration_s", 0.0, 3600.0, " s")):
             v = getattr(self, k)
-            if not (lo <= v <= hi) or not math.isfinite(v):
-                raise ValueError(f"{k} must be in [{lo}, {hi}], got {v!r}")
+            if not (math.isfinite(v) and lo <= v <= hi):
+                raise ValueError(f"{k} must be in [{lo:g}, {hi:g}]{unit}, got {v!r}")
+        if not (self.v_lo_kmh < self.v_hi_kmh):
+            raise ValueError(f"critical_speed.v_lo_kmh must be < v_hi_kmh, got {self.v_lo_kmh!r} "
+                             f">= {self.v_hi_kmh!r} km/h")
+        if not (math.isfinite(self.tol_kmh) and 0.0 < self.tol_kmh):
+            raise ValueError(f"critical_speed.tol_kmh must be > 0 km/h, got {self.tol_kmh!r}")
         if not (abs(self.y0_m) < 0.05):
             raise ValueError(f"y0_m must be in (-0.05, 0.05) m, got {self.y0_m!r}")
+        if not (abs(self.yaw0_rad) <= YAW0_MAX_RAD):
+            raise ValueError(f"yaw0_rad must be in [-{YAW0_MAX_RAD:g}, {YAW0_MAX_RAD:g}] rad (the contact "
+                             f"table's first-order yaw lead is validated up to 20 mrad), got {self.yaw0_rad!r}")
         if not (self.options.timestep <= self.log_dt_s <= max(self.duration_s, self.options.timestep)):
             raise ValueError(f"log_dt_s must be in [dt, duration], got {self.log_dt_s!r}")
         if self.method != "none" and self.speed_kmh <= 0:
@@ -165,23 +226,60 @@ def load(path: str | pathlib.Path) -> Scenario:
         if bad:
             raise ValueError(f"{path}: unknown keys {sorted(bad)} in [{sec}] (valid: {sorted(known[sec])})")
     sc, tr, rn, cs = (d.get(k, {}) for k in ("scene", "track", "run", "critical_speed"))
-    opts = Options(vehicle=sc.get("vehicle", "two_axle"), spin=sc.get("spin", "free"),
-                   vertical=sc.get("vertical", "elastic"), wheelsets=sc.get("wheelsets", "free"),
-                   carbody=sc.get("carbody", "rigid"),
-                   link_friction=bool(sc.get("link_friction", True)),
-                   spring_friction=bool(sc.get("spring_friction", True)),
-                   timestep=float(rn.get("dt_s", 2.5e-4)), integrator=rn.get("integrator", "RK4"))
+
+    def num(sec, dct, key, default):
+        v = dct.get(key, default)
+        if v is None:
+            return None
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"{path}: [{sec}] {key} must be a number, got {v!r}")
+        return float(v)
+
+    def text(sec, dct, key, default):
+        v = dct.get(key, default)
+        if not isinstance(v, str):
+            raise ValueError(f"{path}: [{sec}] {key} must be a string, got {v!r}")
+        return v
+
+    def flag(sec, dct, key, default):
+        v = dct.get(key, default)
+        if not isinstance(v, bool):
+            raise ValueError(f"{path}: [{sec}] {key} must be true or false, got {v!r}")
+        return v
+
+    grid = rn.get("grid", (20, 20))
+    if (not isinstance(grid, (list, tuple)) or len(grid) != 2
+            or not all(isinstance(g, int) and not isinstance(g, bool) for g in grid)):
+        raise ValueError(f"{path}: [run] grid must be a pair of integers [mx, my], got {grid!r}")
+    try:
+        opts = Options(vehicle=text("scene", sc, "vehicle", "two_axle"), spin=text("scene", sc, "spin", "free"),
+                       vertical=text("scene", sc, "vertical", "elastic"),
+                       wheelsets=text("scene", sc, "wheelsets", "free"),
+                       carbody=text("scene", sc, "carbody", "rigid"),
+                       link_friction=flag("scene", sc, "link_friction", True),
+                       spring_friction=flag("scene", sc, "spring_friction", True),
+                       timestep=num("run", rn, "dt_s", 2.5e-4), integrator=text("run", rn, "integrator", "RK4"))
+    except ValueError as e:
+        if str(e).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: {e}") from None
     table = tr.get("table")
     if table is not None:
-        table = str((path.parent / table).resolve())
-    s = Scenario(name=d.get("meta", {}).get("name", path.stem), options=opts,
-                 profiles=tr.get("profiles", "cone"), conicity=tr.get("conicity"),
-                 table_path=table, speed_kmh=float(rn.get("speed_kmh", 90.0)),
-                 y0_m=float(rn.get("y0_m", 0.003)), yaw0_rad=float(rn.get("yaw0_rad", 0.0)),
-                 method=rn.get("method", "fastsim"), contact=rn.get("contact", "hertz"), grid=tuple(int(g) for g in rn.get("grid", (20, 20))),
-                 flexibility=rn.get("flexibility", "three"), mu=float(rn.get("mu", 0.3)),
-                 duration_s=float(rn.get("duration_s", 10.0)), log_dt_s=float(rn.get("log_dt_s", 0.005)),
-                 v_lo_kmh=float(cs.get("v_lo_kmh", 40.0)), v_hi_kmh=float(cs.get("v_hi_kmh", 200.0)),
-                 tol_kmh=float(cs.get("tol_kmh", 2.0)), crit_duration_s=float(cs.get("duration_s", 6.0)),
+        table = str((path.parent / text("track", tr, "table", "")).resolve())
+    s = Scenario(name=text("meta", d.get("meta", {}), "name", path.stem), options=opts,
+                 profiles=text("track", tr, "profiles", "cone"), conicity=num("track", tr, "conicity", None),
+                 table_path=table, speed_kmh=num("run", rn, "speed_kmh", 90.0),
+                 y0_m=num("run", rn, "y0_m", 0.003), yaw0_rad=num("run", rn, "yaw0_rad", 0.0),
+                 method=text("run", rn, "method", "fastsim"), contact=text("run", rn, "contact", "hertz"),
+                 grid=tuple(grid), flexibility=text("run", rn, "flexibility", "three"),
+                 mu=num("run", rn, "mu", 0.3), duration_s=num("run", rn, "duration_s", 10.0),
+                 log_dt_s=num("run", rn, "log_dt_s", 0.005),
+                 v_lo_kmh=num("critical_speed", cs, "v_lo_kmh", 40.0),
+                 v_hi_kmh=num("critical_speed", cs, "v_hi_kmh", 200.0),
+                 tol_kmh=num("critical_speed", cs, "tol_kmh", 2.0),
+                 crit_duration_s=num("critical_speed", cs, "duration_s", 6.0),
                  source=str(path))
-    return s.validate()
+    try:
+        return s.validate()
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from None

@@ -50,3 +50,65 @@ def test_recompute_command_exists():
     r = subprocess.run([sys.executable, "-m", "sim", "recompute", "--help"], cwd=REPO,
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and "RUN_DIR" in r.stdout.upper()
+
+
+def test_input_errors_are_one_line_with_exit_code_2(tmp_path, capsys):
+    from sim import __main__ as cli
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[run]\nspeed_kmh = "fast"\n')
+    assert cli.main(["run", str(bad), "--quiet"]) == cli.EXIT_INPUT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and "speed_kmh" in err[0] and "Traceback" not in err[0]
+    assert cli.main(["run", str(tmp_path / "missing.toml")]) == cli.EXIT_INPUT
+    assert capsys.readouterr().err.startswith("error: ")
+
+
+def test_run_exit_codes_follow_the_status(tmp_path, monkeypatch, capsys):
+    # exit code 4 for a run that diverged (the 0.4 cone at RK4 5 ms: a blow-up, the bound lifted
+    # for this test only), with every output still written; the codes are in --help
+    from sim import __main__ as cli
+    from sim import scenario
+    assert [cli.exit_code(s) for s in ("ok", "derailed", "diverged")] == [0, 3, 4]
+    monkeypatch.setitem(scenario.MAX_DT_S, "RK4", 5e-3)
+    out = tmp_path / "run"
+    scn = REPO / "sim" / "scenarios" / "study_cone_0.40.toml"
+    assert cli.main(["run", str(scn), "--out", str(out), "--quiet", "--dt", "5e-3",
+                     "--duration", "0.3"]) == cli.EXIT_DIVERGED
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "diverged" and (out / "timeseries.npz").exists()
+    assert "exit code 4" in capsys.readouterr().err
+
+
+def test_help_gives_si_units_and_exit_codes(capsys):
+    from sim import __main__ as cli
+    with pytest.raises(SystemExit) as e:
+        cli.main(["run", "--help"])
+    assert e.value.code == 0
+    h = " ".join(capsys.readouterr().out.split())
+    for text in ("scenario file (TOML", "--duration DURATION simulated time (s)", "--dt DT time step (s)",
+                 "(0, 0.001] for RK4", "--mu MU friction coefficient", "vehicle speed (km/h)",
+                 "--log-every LOG_EVERY recording: log every N-th", "exit codes: 0 ok", "3 a run ended 'derailed'",
+                 "4 a run ended 'diverged'"):
+        assert text in h, text
+
+
+def test_contact_demo_times_each_method_after_a_warm_up(monkeypatch, tmp_path):
+    # The first call of a method compiles its kernels (numba JIT); timings must not include it.
+    # A fake clock makes the first call of each method cost 1000 s and every later one 1 us:
+    # the reported time per call is then 1 us if the warm-up is left out, > 1 s if not.
+    from sim import contact_demo
+    clock = {"t": 0.0}
+    seen = set()
+    real = contact_demo.wheelrail.creep_forces
+
+    def fake(*args, method, **kw):
+        clock["t"] += 1e-6 if method in seen else 1000.0
+        seen.add(method)
+        return real(*args, method=method, **kw)
+
+    monkeypatch.setattr(contact_demo.wheelrail, "creep_forces", fake)
+    monkeypatch.setattr(contact_demo.time, "perf_counter", lambda: clock["t"])
+    _, _, _, timing = contact_demo.compute(methods=["linear", "fastsim"], npts=3, grid=(6, 6))
+    assert set(timing) == {"linear", "fastsim"}
+    for m, us in timing.items():
+        assert us == pytest.approx(1.0, rel=1e-6), m

@@ -17,12 +17,12 @@ from tests.viz.test_rerun_log import L0, R0, V, synthetic_timeseries
 INPUT_KEYS = ("a", "b", "fn", "xi", "eta", "phi")
 
 
-def _write_run(d, conicity=0.4, n=100, **kw):
+def _write_run(d, conicity=0.4, n=100, summary=None, **kw):
     d.mkdir(parents=True, exist_ok=True)
     ts = synthetic_timeseries(n=n, conicity=conicity, **kw)
     np.savez_compressed(d / "timeseries.npz", **ts)
     (d / "summary.json").write_text(json.dumps({"conicity": conicity, "speed_kmh": 90.0,
-                                                "mu": 0.3, "grid": [20, 20]}))
+                                                "mu": 0.3, "grid": [20, 20], **(summary or {})}))
     return ts
 
 
@@ -91,7 +91,7 @@ def test_comparison_csv_and_figures(tmp_path):
 
 def test_without_exact_compares_against_best_available(tmp_path, monkeypatch, capsys):
     run = tmp_path / "run"
-    _write_run(run, n=60)
+    _write_run(run, n=100)
     reg = {k: v for k, v in wheelrail.methods().items() if k != "exact"}
     monkeypatch.setattr(recompute.wheelrail, "methods", lambda: dict(reg))
     recompute.main(run, figures=False)
@@ -105,7 +105,7 @@ def test_without_exact_compares_against_best_available(tmp_path, monkeypatch, ca
 
 def test_study_folder_and_summary(tmp_path):
     for lam in (0.18, 0.4):
-        _write_run(tmp_path / f"study_cone_{lam}", conicity=lam, n=60)
+        _write_run(tmp_path / f"study_cone_{lam}", conicity=lam, n=140)   # a full cycle at 0.18
     out = recompute.main(tmp_path, methods=["fastsim", "linear"], figures=False, quiet=True,
                          max_steps=12)
     assert out == tmp_path / "comparison_summary.md"
@@ -193,7 +193,7 @@ def test_a_failing_step_is_left_out_and_reported(tmp_path, monkeypatch, capsys):
     """A method that fails at one step (e.g. a solver that does not converge) leaves NaN there;
     the errors use the steps where every method gave a result, and the failure is reported."""
     run = tmp_path / "run"
-    _write_run(run, n=60)
+    _write_run(run, n=100)
     real = recompute.wheelrail.creep_forces
     calls = {"n": 0}
 
@@ -214,3 +214,31 @@ def test_a_failing_step_is_left_out_and_reported(tmp_path, monkeypatch, capsys):
     assert np.count_nonzero(np.isnan(f[:, 0])) == 1
     row = next(r for r in meta["rows"] if r["method"] == "linear")
     assert math.isfinite(row["fy_max_err_N"])
+
+
+def test_a_failed_run_is_refused_without_a_full_cycle_and_its_status_recorded(tmp_path, capsys):
+    """A run that stopped early (here "derailed" after 0.06 s, the review's case: 13 samples)
+    holds no full hunting cycle: recompute refuses it (the study compares one cycle) and says
+    why; forced, it compares the whole record and records the run's status. A failed run that
+    does hold a full cycle is compared with a warning, its status recorded."""
+    from sim import __main__ as cli
+    failed = {"status": "derailed", "status_reason": "a wheelset off both rails for > 50 ms"}
+    short = tmp_path / "short"
+    _write_run(short, n=13, summary=failed)
+    with pytest.raises(ValueError, match="less than one full hunting cycle"):
+        recompute.main(short, methods=["linear"], figures=False, quiet=True)
+    err = capsys.readouterr().err
+    assert "warning" in err and "derailed" in err
+    assert not (short / "comparison.csv").exists()
+    assert cli.main(["recompute", str(short)]) == 2                      # CLI: one-line error
+    assert capsys.readouterr().err.strip().splitlines()[-1].startswith("error:")
+    recompute.main(short, methods=["linear"], figures=False, quiet=True, force=True)
+    meta = json.loads((short / "comparison.json").read_text())
+    assert meta["run_status"] == "derailed" and meta["forced_whole_record"] is True
+    assert "whole record" in meta["cycle_how"] and "derailed" in meta["run_note"]
+    full = tmp_path / "full"
+    _write_run(full, n=100, summary=failed)
+    recompute.main(full, methods=["linear"], figures=False, quiet=True)
+    meta = json.loads((full / "comparison.json").read_text())
+    assert meta["run_status"] == "derailed" and meta["forced_whole_record"] is False
+    assert "derailed" in capsys.readouterr().err

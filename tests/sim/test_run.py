@@ -16,9 +16,9 @@ KEYS = ("stable", "growth_rate_per_s", "wavelength_m", "frequency_hz", "max_abs_
         "method", "speed_kmh", "conicity", "wall_s", "simulated_s", "scene", "mu", "dt", "integrator")
 
 
-def _run(tmp_path, *extra):
+def _run(tmp_path, *extra, code=0):
     out = tmp_path / "run"
-    assert cli.main(["run", str(SCN), "--out", str(out), "--quiet", *extra]) == 0
+    assert cli.main(["run", str(SCN), "--out", str(out), "--quiet", *extra]) == code
     return json.loads((out / "summary.json").read_text()), np.load(out / "timeseries.npz"), out
 
 
@@ -42,18 +42,81 @@ def test_run_writes_summary_timeseries_and_figure(tmp_path):
 
 
 def test_derailing_run_stops_with_status_and_keeps_outputs(tmp_path):
-    s, ts, _ = _run(tmp_path, "--speed-kmh", "200", "--duration", "3")
+    # 200 km/h on the 0.4 cone: the hunting grows to the table's edge (15 mm): a real
+    # derailment, reported as such (exit code 3), not as a numerical blow-up
+    s, ts, _ = _run(tmp_path, "--speed-kmh", "200", "--duration", "3", code=cli.EXIT_DERAILED)
     assert s["status"] == "derailed" and "contact table" in s["status_reason"]
     assert not s["stable"]
     assert s["simulated_s"] < 3.0 and ts["t"].shape[0] > 5
     assert all(v is None or math.isfinite(v) for v in (s["growth_rate_per_s"], s["max_abs_wheelset_y_m"]))
 
 
-def test_unstable_time_step_is_reported_not_nan(tmp_path):
-    # explicit Euler with a 4 ms step cannot integrate the creep forces (stiff): clear status
-    s, ts, _ = _run(tmp_path, "--integrator", "Euler", "--dt", "0.004", "--duration", "1")
-    assert s["status"] in ("diverged", "derailed") and s["status_reason"]
-    assert json.dumps(s).find("NaN") < 0
+def test_too_large_a_time_step_is_refused(tmp_path, capsys):
+    # above the measured bound (sim.scenario.MAX_DT_S: Euler blows up from 1.5 ms on the study
+    # scenes) the CLI refuses with one line naming dt and the allowed range, exit code 2
+    out = tmp_path / "run"
+    assert cli.main(["run", str(SCN), "--out", str(out), "--quiet", "--integrator", "Euler",
+                     "--dt", "0.004"]) == cli.EXIT_INPUT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: dt = 0.004 s") and "(0, 0.0005] s" in err[0]
+    assert not out.exists()
+
+
+def test_blow_up_inside_the_flange_clearance_is_diverged_not_derailed():
+    # The review's case: the 0.4 cone with RK4 5 ms (allowed only for dt studies) leaves both
+    # rails at t = 0.06 s while |y| <= 4.2 mm, far inside the cone table's 15 mm: it cannot have
+    # climbed a flange; it is a numerical blow-up, reported as "diverged" with the hint.
+    from sim import runner
+    scn = scenario.load(SCN).replace(timestep=5e-3, duration_s=0.3).validate(dt_study=True)
+    s, _ = runner.run(scn, None, record=False)
+    assert s["status"] == "diverged", s["status_reason"]
+    assert s["status_reason"].startswith(runner.NUMERICAL)
+    assert s["max_abs_wheelset_y_m"] < runner.flange_clearance(scn.table())
+    assert json.dumps(runner._jsonable(s)).find("NaN") < 0
+
+
+def test_flange_clearance_and_lift_status():
+    # On the cone (no flange) the clearance is the table's lateral range; on S1002/60E1 (the
+    # study's 0.18 scene) it is where the first touching contact steeper than FLANGE_ANGLE
+    # appears, and no touching contact inside it is that steep. A lifted wheelset beyond the
+    # clearance derailed; inside it, the run diverged.
+    from sim import runner
+    from wheelrail.geometry import FLANGE_ANGLE
+    cone = scenario.load(SCN).table()
+    assert runner.flange_clearance(cone) == pytest.approx(min(-cone.y0, cone.y0 + (cone.n - 1) * cone.dy))
+    tab = scenario.load(SCN.with_name("study_0.18.toml")).table()
+    c = runner.flange_clearance(tab)
+    y = tab.y0 + tab.dy * np.arange(tab.n)
+    steep = np.any((tab.data[:, :, 8, :] <= 1e-6) & (tab.data[:, :, 1, :] > FLANGE_ANGLE), axis=(0, 1))
+    assert np.any(steep[np.isclose(np.abs(y), c)]) and not np.any(steep[np.abs(y) < c - 1e-12])
+    assert runner._lift_status(c + 1e-4, c, 1.0)[0] == "derailed"
+    st, why = runner._lift_status(c - 1e-3, c, 1.0)
+    assert st == "diverged" and why.startswith(runner.NUMERICAL)
+
+
+@pytest.mark.parametrize("key, value, match", [
+    ("flexibility", '"tree"', r"flexibility must be one of \('three', 'single'\)"),
+    ("speed_kmh", '"fast"', r"speed_kmh must be a number, got 'fast'"),
+    ("yaw0_rad", "0.5", r"yaw0_rad must be in \[-0.02, 0.02\] rad"),
+    ("integrator", '"implicitfast"', r"integrator must be one of \('RK4', 'Euler'\).*callback"),
+    ("mu", "2.5", r"mu must be in \[0, 2\]"),
+    ("dt_s", "2e-3", r"dt = 0.002 s is outside the allowed range \(0, 0.001\] s"),
+    ("grid", '"20"', r"grid must be a pair of integers"),
+])
+def test_scenario_values_are_validated_with_their_name_and_range(tmp_path, key, value, match):
+    p = tmp_path / "bad.toml"
+    p.write_text(f"[track]\nconicity = 0.4\n[run]\n{key} = {value}\n")
+    with pytest.raises(ValueError, match=match):
+        scenario.load(p)
+
+
+def test_critical_speed_bounds_must_be_ordered(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("[track]\nconicity = 0.4\n[critical_speed]\nv_lo_kmh = 300.0\nv_hi_kmh = 250.0\n")
+    with pytest.raises(ValueError, match=r"v_lo_kmh must be < v_hi_kmh, got 300.0 >= 250.0"):
+        scenario.load(p)
+    with pytest.raises(ValueError, match="flexibility"):         # replace() + validate() too
+        scenario.load(SCN).replace(flexibility="tree").validate()
 
 
 def test_low_friction_run_gives_a_result(tmp_path):
@@ -79,10 +142,11 @@ def test_flange_contact_run_on_real_profiles_ends_cleanly(tmp_path):
     # contact (second contact point loaded); the run must end with a result, never NaN
     p = pathlib.Path(SCN).with_name("study_0.40.toml")
     out = tmp_path / "flange"
-    assert cli.main(["run", str(p), "--out", str(out), "--quiet", "--speed-kmh", "120", "--duration", "2.5"]) == 0
+    code = cli.main(["run", str(p), "--out", str(out), "--quiet", "--speed-kmh", "120", "--duration", "2.5"])
     s = json.loads((out / "summary.json").read_text())
     ts = np.load(out / "timeseries.npz")
     assert s["status"] in ("ok", "derailed") and s["status_reason"] is not None
+    assert code == cli.exit_code(s["status"])
     assert np.nanmax(ts["fn"][:, :, :, 1]) > 1e3          # the flange-side point carried load
     assert np.all(np.isfinite(ts["wheelset_y"]))
 
