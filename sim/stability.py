@@ -371,7 +371,7 @@ def least_damped(s: np.ndarray, kind: np.ndarray | None = None, want: str | None
     return int(idx[np.argmax(s.real[idx])])
 
 
-RE_NEUTRAL = 1.0e-3    # 1/s: band of the neutral (rigid-body) roots, see classify_roots
+RE_NEUTRAL = 5.0e-3    # 1/s: band of the neutral (rigid-body) real roots, see classify_roots
 F_REAL = 0.01          # Hz: below this a root counts as real (non-oscillatory)
 INSTABILITIES = ("divergence", "hunting", "flutter", "numerical")
 
@@ -381,7 +381,9 @@ def classify_roots(e: dict, *, re_tol: float = RE_NEUTRAL) -> dict:
 
     Per root (arrays over ``e["s"]``): ``neutral`` (``|Re s| < re_tol`` and ``f < F_REAL``: the
     rigid-body coordinates whose stiffness is zero, e.g. the wheels' spin angles and the run's
-    longitudinal position; measured ``|s| <= 1.4e-3`` on the two-axle scenes), and
+    longitudinal position, whose zero roots the finite differences move by up to 1.4e-3 1/s on
+    the two-axle scenes, 10-250 km/h; a real divergence slower than ``re_tol``, time constant
+    above 200 s, is not told apart from them), and
     ``instability``, the name a railway engineer uses for an unstable root of that shape:
 
     - "divergence": a real root (``f < F_REAL``), static instability. A wheelset on a profile pair
@@ -394,7 +396,7 @@ def classify_roots(e: dict, *, re_tol: float = RE_NEUTRAL) -> dict:
     - "numerical": a root at the Nyquist frequency of the linearisation step (``mu < 0``), an
       artefact of the discrete map.
 
-    ``unstable`` = not neutral and ``Re s > re_tol``. Complex roots come in conjugate pairs:
+    ``unstable`` = not neutral and ``Re s > 0``. Complex roots come in conjugate pairs:
     only the upper half plane (``Im s >= 0``) is kept in ``upper``.
     """
     s = np.asarray(e["s"])
@@ -407,7 +409,7 @@ def classify_roots(e: dict, *, re_tol: float = RE_NEUTRAL) -> dict:
     lateral = np.asarray(e["kind"]) != "other"
     inst = np.where(real, "divergence", np.where(nyq, "numerical", np.where(lateral, "hunting", "flutter")))
     return {"neutral": neutral, "instability": inst, "freq_hz": f, "upper": fin & (s.imag >= 0),
-            "unstable": fin & ~neutral & (s.real > re_tol)}
+            "unstable": fin & ~neutral & (s.real > 0.0)}
 
 
 def _root(e: dict, c: dict, j: int) -> dict:
@@ -417,7 +419,7 @@ def _root(e: dict, c: dict, j: int) -> dict:
 
 
 def unstable_roots(e: dict, *, re_tol: float = RE_NEUTRAL) -> list:
-    """Every root of an :func:`eigen` result with ``Re s > re_tol`` (not a neutral root), real or
+    """Every root of an :func:`eigen` result with ``Re s > 0`` that is not neutral, real or
     oscillatory at any frequency, largest real part first, one per conjugate pair: dicts
     ``re_per_s, freq_hz, instability`` ("divergence", "hunting", ..., :func:`classify_roots`)
     ``, kind, wheelset_share``."""
@@ -698,7 +700,8 @@ def _locus_ylim(curves: dict, floor: float = 1.5, margin: float = 0.08) -> tuple
 def _root_locus(tracked: list, scan: list, path, name: str) -> None:
     """Re s against speed of the tracked oscillatory modes that come within 1 1/s of zero and of
     the largest non-neutral real roots (divergence branches, by rank at each speed) above
-    -1 1/s; y axis from -1.5 1/s up to above the largest plotted root (:func:`_locus_ylim`)."""
+    -1 1/s; y axis from -1.5 1/s up to above the largest plotted root (:func:`_locus_ylim`), and
+    the same clipped to -1.5 ... 1.5 1/s (the crossings) in ``<stem>_zoom.png``."""
     from viz import figures
     curves = {tr["label"]: (tr["speeds_kmh"], tr["re_per_s"]) for tr in tracked
               if max(tr["re_per_s"]) > -1.0}
@@ -708,6 +711,11 @@ def _root_locus(tracked: list, scan: list, path, name: str) -> None:
         if pts and max(p[1] for p in pts) > -1.0:
             curves[f"real root {k + 1} (divergence if > 0)"] = ([p[0] for p in pts], [p[1] for p in pts])
     if curves:
+        path = pathlib.Path(path)
         figures.series_grid(None, curves, path, xlabel="speed (km/h)", ylabel="Re s (1/s)",
                             title=f"{name}: tracked lateral modes (MAC) and real roots, linear scene",
                             ylim=_locus_ylim(curves))
+        # the same curves clipped to the region of the hunting crossings, beside it
+        figures.series_grid(None, curves, path.with_name(path.stem + "_zoom" + path.suffix),
+                            xlabel="speed (km/h)", ylabel="Re s (1/s)",
+                            title=f"{name}: as {path.name}, clipped to -1.5 ... 1.5 1/s", ylim=(-1.5, 1.5))

@@ -87,15 +87,18 @@ def test_free_wheelset_with_positive_conicity_hunts_and_does_not_diverge():
 
 
 def test_neutral_roots_are_not_instabilities_but_every_other_positive_root_is():
-    # the rigid-body roots of the two-axle scenes measure |s| <= 1.4e-3 1/s (module doc of
-    # classify_roots): inside the neutral band; a slow real root of +0.01 1/s, an oscillation
-    # below the 0.3 Hz of the hunting search (0.1 Hz) and one above its 15 Hz (20 Hz) all count.
-    s = [2e-4 + 0j, -3e-5 + 0j, 1e-5 + 1.3e-3j, 1e-5 - 1.3e-3j, 0.01 + 0j,
-         0.05 + 2j * math.pi * 0.1, 0.05 - 2j * math.pi * 0.1, 0.2 + 2j * math.pi * 20.0,
-         0.2 - 2j * math.pi * 20.0, -0.5 + 2j * math.pi * 1.0, -0.5 - 2j * math.pi * 1.0]
+    # the rigid-body roots of the two-axle scenes measure |s| <= 1.4e-3 1/s (doc of
+    # classify_roots; +-1.33e-3 at 180 km/h on study_0.40): inside the neutral band. A slow real
+    # root of +0.01 1/s, an oscillation below the 0.3 Hz of the hunting search (0.1 Hz), one
+    # above its 15 Hz (20 Hz) and a barely unstable one (+0.001 1/s at 1.16 Hz, the cone 0.4's
+    # carbody mode at 50 km/h: the band is for real roots only) all count.
+    s = [2e-4 + 0j, -3e-5 + 0j, 1e-5 + 1.3e-3j, 1e-5 - 1.3e-3j, 1.33e-3 + 0j, -1.34e-3 + 0j,
+         0.01 + 0j, 0.05 + 2j * math.pi * 0.1, 0.05 - 2j * math.pi * 0.1, 0.2 + 2j * math.pi * 20.0,
+         0.2 - 2j * math.pi * 20.0, 1e-3 + 2j * math.pi * 1.16, 1e-3 - 2j * math.pi * 1.16,
+         -0.5 + 2j * math.pi * 1.0, -0.5 - 2j * math.pi * 1.0]
     un = stability.unstable_roots(_scan(s))
     got = sorted((r["instability"], round(r["freq_hz"], 6)) for r in un)
-    assert got == [("divergence", 0.0), ("hunting", 0.1), ("hunting", 20.0)]
+    assert got == [("divergence", 0.0), ("hunting", 0.1), ("hunting", 1.16), ("hunting", 20.0)]
     e = _scan(s)
     assert e["s"][stability.max_root(e)].real == pytest.approx(0.2)
 
