@@ -168,3 +168,70 @@ def klingel_wavelength(r0: float, l0: float, conicity: float) -> float:
     from wheelrail.analytic import klingel_wavelength as _klingel
 
     return _klingel(r0, l0, conicity)
+
+
+def wheel_forces(ser: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Vertical load ``Q`` and lateral force ``Y`` (N) of the rail on every wheel, ``[t, w, s]``.
+
+    Summed over all contacts of the wheel: the table's two points (``fn``, ``fy``, ``gamma`` of
+    the run schema, ``[t, w, s, k]``) and the third point the coupling adds where the two slots
+    hide one (``fn_hidden``, ``fy_hidden``, ``gamma_hidden``, ``[t, w, s]``; absent in older
+    runs, then taken as none). Each contact's force on the wheel is ``fy y + fn n`` with the
+    normal ``n = (0, -sin gamma, cos gamma)`` on the left wheel (s = 0), ``(0, +sin gamma,
+    cos gamma)`` on the right and ``y = n x x`` (docs/conventions.md, "Forces on the wheel"):
+    ``Y = fy cos gamma + fn n_y``, ``Q = fn cos gamma - fy n_y`` (track axes, ``Y`` positive to
+    the left). A point without contact contributes 0; a wheel with no finite value at all (an
+    unused wheelset's NaN rows) gives NaN.
+    """
+    def parts(fn, fy, gam, s_axis):
+        fn = np.asarray(fn, float)
+        fy = np.asarray(fy, float)
+        gam = np.asarray(gam, float)
+        sgn = np.where(np.arange(2) == 0, -1.0, 1.0)           # n_y = sgn sin(gamma)
+        sgn = sgn.reshape((1,) * s_axis + (2,) + (1,) * (fn.ndim - s_axis - 1))
+        ny = sgn * np.sin(np.nan_to_num(gam))
+        nz = np.cos(np.nan_to_num(gam))
+        f = np.nan_to_num(fn)
+        t = np.nan_to_num(fy)                  # NaN fy: a failed creep solve applied none
+        return f * nz - t * ny, t * nz + f * ny, np.isfinite(fn)
+
+    q, y, ok = parts(ser["fn"], ser["fy"], ser["gamma"], 2)
+    Q = q.sum(axis=3)
+    Y = y.sum(axis=3)
+    seen = ok.any(axis=3)
+    if "fn_hidden" in ser:
+        qh, yh, okh = parts(ser["fn_hidden"], ser.get("fy_hidden", np.zeros_like(ser["fn_hidden"])),
+                            ser.get("gamma_hidden", np.zeros_like(ser["fn_hidden"])), 2)
+        Q = Q + qh
+        Y = Y + yh
+        seen = seen | okh
+    Q = np.where(seen, Q, np.nan)
+    Y = np.where(seen, Y, np.nan)
+    return Q, Y
+
+
+def wheel_load_summary(ser: dict, static_load: float, n_wheelsets: int) -> dict:
+    """Wheel-load figures of a run from :func:`wheel_forces` (all contacts, the hidden one too).
+
+    ``min_wheel_load_N`` / ``max_wheel_load_N``: extremes of ``Q`` over the wheels and samples
+    (0: a wheel lifted); ``max_load_change_ratio``: ``max |Q - Q0| / Q0`` with ``Q0`` =
+    ``static_load`` (EN 14363's dQ/Q0); ``max_y_over_q``: ``max |Y| / Q`` over the samples with
+    ``Q > 0.1 Q0`` (Nadal's quotient; a nearly unloaded wheel's ratio means nothing).
+    ``static_load`` in N (> 0); ``n_wheelsets`` wheelsets of the run's arrays are used.
+    """
+    if not (static_load > 0.0 and math.isfinite(static_load)):
+        raise ValueError(f"static_load must be a finite load > 0 N, got {static_load!r}")
+    if n_wheelsets not in (1, 2):
+        raise ValueError(f"n_wheelsets must be 1 or 2, got {n_wheelsets!r}")
+    Q, Y = wheel_forces(ser)
+    Q = Q[:, :n_wheelsets]
+    Y = Y[:, :n_wheelsets]
+    nan = {"min_wheel_load_N": math.nan, "max_wheel_load_N": math.nan,
+           "max_load_change_ratio": math.nan, "max_y_over_q": math.nan}
+    if not np.any(np.isfinite(Q)):
+        return nan
+    loaded = np.isfinite(Q) & (Q > 0.1 * static_load)
+    yq = np.abs(Y[loaded]) / Q[loaded]
+    return {"min_wheel_load_N": float(np.nanmin(Q)), "max_wheel_load_N": float(np.nanmax(Q)),
+            "max_load_change_ratio": float(np.nanmax(np.abs(Q - static_load)) / static_load),
+            "max_y_over_q": float(yq.max()) if yq.size else math.nan}

@@ -319,7 +319,16 @@ def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin):
     nearer node for the first node of another branch in each slot, evaluates that point's
     penetration at the actual pose about its own node (:func:`_node_penetration`) and returns
     ``(j, k, delta)`` of the deepest positive one that is not a point already shown (|yw|
-    differing by > 1 mm from the shown points'), or ``(-1, -1, 0)``.
+    differing by > 1 mm from the shown points', and not the point the other slot holds at the
+    node before ``j``), or ``(-1, -1, 0)``.
+
+    The search range must reach as far as such a point can overlap, or its load vanishes at the
+    range's edge: at the S1002/60E1 centre jump (the tread point leaves the table at
+    y = 0.31 mm, the flange-root point enters at 0.08 mm, tread gaps of 2.7 / 5.4 um) the
+    tread point's gap at the rigid pose is still 22 um at y = 0.8 mm and reaches the static
+    approach (~55 um) only at ~1.5 mm (:mod:`wheelrail.geometry`'s gap along the wheel, which
+    the linearised penetration here follows to ~1 um); a 0.5 mm range dropped 17-30 kN of a
+    31.5 kN wheel load within one time step there (tests/sim/test_wheel_load.py).
     """
     n = data.shape[3]
     jn = i0 if wgt < 0.5 else i0 + 1
@@ -346,6 +355,12 @@ def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin):
             for kk in range(2):
                 if tab[s, kk, F_GAP] < 0.5 and abs(tab[s, kk, F_YW] - ywj) < 1e-3:
                     shown = True
+            # the same point carried by the other slot up to node j (the table moves a point
+            # between its slots where a third one appears, e.g. the flange root at y = 4.2 mm
+            # on S1002/60E1): shown, or found by that slot's own search; never twice
+            jp = j - dirn
+            if data[s, 1 - k, F_GAP, jp] < 0.5 and abs(data[s, 1 - k, F_YW, jp] - ywj) < 1e-3:
+                shown = True
             if shown:
                 continue
             dl = _node_penetration(s, k, j, data, pose, y0, dy, y, z, roll)
@@ -701,7 +716,7 @@ def _passive_cb(m, d):
 def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 20),
          flex: str = "three", fn_ref: float | None = None, chi: float | None = None,
          E: float | None = None, nu: float | None = None, v_min: float = 0.05,
-         hidden_window: float = 5e-4, gap_table=None, exact_warm: bool = True) -> np.ndarray:
+         hidden_window: float = 2e-3, gap_table=None, exact_warm: bool = True) -> np.ndarray:
     """The userdata vector for one model/scene (see the layout constants).
 
     ``gap_table`` (:class:`wheelrail.nonhertz.table.GapTable` built on ``table``): the normal
@@ -710,7 +725,11 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     is FASTSIM strip by strip) or ``"none"``; without it, Hertz.
 
     ``hidden_window`` (m): lateral range searched for a contact point the table's two slots
-    hide at the current y (:func:`_hidden_node`); 0 switches the search off.
+    hide at the current y (:func:`_hidden_node`); 0 switches the search off. 2 mm: it must
+    cover the range over which a hidden point can still overlap at the wheel load (about
+    1.2 mm past the S1002/60E1 centre jump, see :func:`_hidden_node`). A wider range adds no
+    phantom overlap: at the rigid pose no hidden point overlaps anywhere in the 0.18 / 0.4
+    study tables (|y| <= 8 mm, 5 um steps) with ranges of 0.5-3 mm.
 
     ``exact_warm`` (method "exact"): each contact's solve starts from that contact's last
     solution (pressure, tractions, Anderson pairs; :func:`wheelrail.exact._kernels.exact_totals_ws`),
