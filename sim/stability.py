@@ -11,10 +11,16 @@ offset is part of the scenario.
 
 Linear (``linear_critical_speed``): MuJoCo's finite-difference transition matrix
 (``mjd_transitionFD``, centred differences) around the centred steady run at speed V gives
-the discrete eigenvalues ``mu``; continuous ones are ``s = log(mu) / dt``. The linear critical
-speed is the lowest speed at which the real part of an oscillatory eigenvalue (0.3-15 Hz)
-crosses zero (bisection), whichever mode it is; every mode is labelled by what moves
-(:func:`eigen`: wheelsets, carbody lateral, carbody yaw, other), and the first crossing of each
+the discrete eigenvalues ``mu``; continuous ones are ``s = log(mu) / dt``. Every root counts
+(:func:`classify_roots`): a real one with positive real part is a divergence (static
+instability, e.g. negative local conicity about the centred position, as on the worn 0.40
+scene), an oscillatory one of a lateral mode is hunting. The linear critical speed is the lowest
+speed at which the largest real part of any non-neutral root crosses zero (bisection); when
+the system is unstable already at the lowest speed examined the result says so
+(``stability.status``) instead of giving a speed. The earlier definition, an oscillatory
+eigenvalue of 0.3-15 Hz crosses zero, is ``hunting_critical_speed_kmh``; every mode is
+labelled by what moves (:func:`eigen`: wheelsets, carbody lateral, carbody yaw, other), and the
+first crossing of each
 kind is reported beside it; the modes are also followed across speeds by their lateral shape
 (:func:`track_modes`, MAC), with each tracked mode's crossing (``tracked_modes``, and a root-locus
 figure). The linearisation needs smooth forces: creep forces from Kalker's
@@ -486,7 +492,10 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
     if not (tol_kmh > 0.0):
         raise ValueError(f"tol_kmh must be > 0 km/h, got {tol_kmh!r}")
     lin = linear_scene(scn)
-    grid = sorted(float(v) for v in (v_grid_kmh or np.arange(10.0, scn.v_hi_kmh + 1e-9, 10.0)))
+    grid = sorted(float(v) for v in (np.arange(10.0, scn.v_hi_kmh + 1e-9, 10.0) if v_grid_kmh is None
+                                     else v_grid_kmh))
+    if not grid or not all(math.isfinite(v) and v > 0.0 for v in grid):
+        raise ValueError(f"v_grid_kmh must be a non-empty list of speeds > 0 km/h, got {v_grid_kmh!r}")
     table = []
     memo = {}
     eig = {}

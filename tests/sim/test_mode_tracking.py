@@ -111,3 +111,6 @@ def test_linear_critical_speed_refuses_a_non_positive_tolerance():
     for bad in (0.0, -1.0, math.nan):
         with pytest.raises(ValueError, match="tol_kmh"):
             stability.linear_critical_speed(scn, tol_kmh=bad, time_domain=False)
+    for bad in ([], [0.0, 10.0], [math.nan]):      # no speed, or one the scene cannot run at
+        with pytest.raises(ValueError, match="v_grid_kmh"):
+            stability.linear_critical_speed(scn, v_grid_kmh=bad, time_domain=False)
