@@ -434,6 +434,12 @@ def unstable_roots(e: dict, *, re_tol: float = RE_NEUTRAL) -> list:
     return [_root(e, c, int(j)) for j in idx[np.argsort(-e["s"].real[idx])]]
 
 
+def _describe(r: dict) -> str:
+    """One root of :func:`unstable_roots` in words, e.g. "divergence +6.920 1/s (wheelsets)"."""
+    at = "" if r["instability"] == "divergence" else f" at {r['freq_hz']:.3f} Hz"
+    return f"{r['instability']} {r['re_per_s']:+.3f} 1/s{at} ({r['kind']})"
+
+
 def max_root(e: dict, *, re_tol: float = RE_NEUTRAL) -> int:
     """Index of the root with the largest real part among all non-neutral roots (any
     frequency, real or complex; :func:`classify_roots`); -1 if there is none."""
@@ -533,13 +539,12 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
         table.append(row)
         memo[float(v)] = row
         if progress:
-            line = f"  {v:7.2f} km/h: least damped oscillatory {re_a:+.4f} 1/s at {f_a:.3f} Hz ({row['kind']})"
+            line = (f"  {v:7.2f} km/h: least damped oscillatory {re_a:+.4f} 1/s at {f_a:.3f} Hz "
+                    f"({row['kind']})")
             un = row["unstable_roots"]
             if un:
-                line += f"; UNSTABLE, {len(un)} root{'s' if len(un) > 1 else ''} Re s > 0: " + ", ".join(
-                    f"{r['instability']} {r['re_per_s']:+.3f} 1/s" + (f" at {r['freq_hz']:.3f} Hz" if
-                                                                         r["instability"] != "divergence" else "")
-                    + f" ({r['kind']})" for r in un[:3]) + (" ..." if len(un) > 3 else "")
+                line += (f"; UNSTABLE, {len(un)} root{'s' if len(un) > 1 else ''} Re s > 0: "
+                         + ", ".join(_describe(r) for r in un[:3]) + (" ..." if len(un) > 3 else ""))
             print(line, flush=True)
         return row
 
