@@ -74,16 +74,17 @@ MU_RANGE = (0.0, 2.0)
 #: FASTSIM 20x20, 90 km/h, 10 s runs against RK4 0.25 ms; 2026-12-14) on every shipped study
 #: scene (study_0.05/0.18/0.40, study_cone_0.05/0.18/0.40):
 #:
-#: * RK4: the status never changed up to 1.5 ms on any scene; the first change ("derailed"/
-#:   blow-up) came at 2 ms on study_0.18 (off both rails at 4.7 s with |y| <= 6.0 mm) and at 3 ms
-#:   on the other five. Same outcome (status, growth rate within 5 %, frequency within 2 %) up
-#:   to 1.5-2 ms on five scenes, up to 0.5 ms on study_cone_0.40 (at 1 ms its growth rate over
-#:   the saturating 10 s run is 10 % low). Bound 1 ms: 1.5x margin below the largest step
-#:   that never blew up.
+#: * RK4: the status never changed up to 1.5 ms on any scene; the first change (a blow-up)
+#:   came at 2 ms on study_0.18 (off both rails at 4.7 s with |y| <= 6.0 mm; with the coupling's
+#:   hidden-point window at 2 mm instead of 0.5 mm: 2.5 ms, a force explosion at 0.16 s) and
+#:   at 3 ms on the other five. Same outcome (status, growth rate within 5 %, frequency within
+#:   2 %) up to 1-2 ms on five scenes, up to 0.5 ms on study_cone_0.40 (at 1 ms its growth
+#:   rate over the saturating 10 s run is 10 % low; RK4 0.125 and 0.0625 ms agree with 0.25 ms
+#:   to 1e-4). Bound 1 ms: 1.5x margin below the largest step that never blew up.
 #: * Euler (semi-implicit): the status never changed up to 1 ms; first change at 1.5 ms
 #:   (study_0.18, study_0.40) or 2 ms. Bound 0.5 ms (2x margin). Euler is first order: its
-#:   growth rates are 5-25 % off at 0.25 ms and match RK4 0.25 ms only at 0.125 ms, on three
-#:   scenes; it is for speed studies, not results.
+#:   growth rates are 5-70 % off at 0.25 ms and match RK4 0.25 ms at 0.125 ms on the 0.05
+#:   scenes only; it is for speed studies, not results.
 #:
 #: Low speed (where the creep damping ~1/V is stiffest) was checked too: study_cone_0.40 at
 #: 30, 45, 60 km/h, 1 s, RK4 up to 1.5 ms: all "ok".
