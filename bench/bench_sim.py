@@ -17,7 +17,7 @@ A replay (:func:`replay_table`) records the exact solver's calls of 0.6 s of the
 and solves them again without MuJoCo: time per call and TANG iterations by RK stage.
 
 A second table (:func:`options_table`) times MuJoCo's numerical options on the same scene at RK4
-2 ms: each option set is applied to the built model, all sets are stepped side by side (1 s
+1 ms (the largest step the scenario bound allows): each option set is applied to the built model, all sets are stepped side by side (1 s
 simulated per round, best of the rounds), and the growth rate of a 1.5 s run is compared with
 the model's own options (the study behind models/two_axle/README.md, "Numerical options").
 """
@@ -36,7 +36,8 @@ from sim import coupling, runner, scenario
 from wheelrail.exact import _kernels as _xk
 
 SCN = pathlib.Path(__file__).resolve().parents[1] / "sim" / "scenarios" / "study_cone_0.40.toml"
-SETUPS = (("RK4", 2.5e-4), ("RK4", 1e-3), ("RK4", 2e-3), ("Euler", 5e-4), ("Euler", 1e-3))
+#: integrators and steps within the scenario bound (RK4 <= 1 ms, Euler <= 0.5 ms: sim.scenario.MAX_DT_S)
+SETUPS = (("RK4", 2.5e-4), ("RK4", 5e-4), ("RK4", 1e-3), ("Euler", 2.5e-4), ("Euler", 5e-4))
 SIM_S = 1.0
 
 
@@ -120,7 +121,7 @@ def _apply(m, changes: dict) -> None:
             setattr(m.opt, k, int(v) if not isinstance(v, float) else v)
 
 
-def options_table(dt: float = 2e-3, rounds: int = 5) -> list[str]:
+def options_table(dt: float = 1e-3, rounds: int = 5) -> list[str]:
     scn = scenario.load(SCN).replace(method="fastsim", integrator="RK4", timestep=dt, grid=(20, 20)).validate()
     sims = []
     for label, ch in OPTION_SETS:
