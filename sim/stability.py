@@ -154,7 +154,9 @@ def ramp_down(scn: Scenario, out_dir=None, *, v_start_kmh: float | None = None, 
             series_grid(None, {"hunting amplitude": ([r["speed_kmh"] for r in rows],
                                                      [1e3 * r["amplitude_m"] for r in rows])},
                         out / "ramp_down.png", xlabel="speed (km/h)", ylabel="amplitude (mm)",
-                        title=f"{scn.name}: ramp-down, critical {crit} km/h", markers=False)
+                        title=f"{scn.name}: ramp-down, " + (f"critical {crit:.1f} km/h" if crit is not None
+                                                            else "critical speed not reached"),
+                        markers=False)
         except Exception:
             pass
     return res
