@@ -12,8 +12,8 @@ the two points as their gaps change, and the gap of the tread region along the w
 The coupling adds a point the table's slots hide as a third contact (sim.coupling._hidden_node),
 searched within ``hidden_window`` of the current y. With 0.5 mm the tread point's load was
 cut at y = 0.81 mm while it still overlapped (17 kN at a 45 um sink, 37 kN at 60 um), and in
-the run the load of a wheel jumped 31 -> 61 kN within one 0.25 ms step (Q/Q0 0.41-2.0 over
-10 s, the same at dt / 2: no integration artefact). A second defect showed at 3.7-4.2 mm,
+the run the load of a wheel jumped 31 -> 61 kN within one 0.25 ms step (Q/Q0 0.42-1.99 over
+10 s; 0.41-2.06 over 1.2 s at dt / 2, no integration artefact). A second defect showed at 3.7-4.2 mm,
 where the table moves the flange-root point from one slot to the other: it was counted twice.
 """
 from __future__ import annotations
@@ -101,7 +101,7 @@ def test_wheel_load_stays_near_static_across_the_jumps_in_a_run():
     # left out: the wheelsets start on the mean approach of their two wheels (tread 38 um,
     # flange root 55 um at y = 3 mm), a +-19 % release bounce that the Hunt-Crossley damping
     # (10-15 % of critical at ~180 Hz) takes out within ~10 cycles. The cut hidden point gave
-    # Q/Q0 = 0.41-2.0 here after 50 ms (the fixed coupling 0.96-1.06).
+    # Q/Q0 up to 2.03 here (the fixed coupling 0.96-1.06 over 10 s after 50 ms).
     scn = scenario.load(SCN)
     sim = runner.prepare(scn)
     dt = sim.model.opt.timestep
