@@ -310,9 +310,10 @@ def summarize(sim: Sim, ser: dict, status: str, why: str, wall: float) -> dict:
         "peak_fy_N": nanmaxabs(ser["fy"]),
         "peak_mz_Nm": nanmaxabs(ser["mz"]),
         "peak_fy_right_rear_N": nanmaxabs(ser["fy"][:, rr[0], rr[1], rr[2]]),
-        # smallest total load of a wheel (tread + flange point): 0 means the wheel lifted
-        "min_wheel_load_N": float(np.nanmin(np.nansum(fn[:, :nws], axis=3))) if np.any(np.isfinite(fn)) else math.nan,
         "static_wheel_load_N": sim.info.total_mass * builder.G / (2 * nws),
+        # vertical wheel load Q over every contact (both table points and the hidden one; 0: the
+        # wheel lifted), dQ/Q0 and Y/Q (sim.analysis.wheel_load_summary)
+        **analysis.wheel_load_summary(ser, sim.info.total_mass * builder.G / (2 * nws), nws),
     }
     return summary
 
