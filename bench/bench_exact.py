@@ -211,7 +211,7 @@ def run() -> str:
             f"Measured scaling with the number of elements N: cold time ∝ N^{kc:.2f}, warm time ∝ "
             f"N^{kw:.2f}; the cost of one slip evaluation + march ∝ N^{ki:.2f} (FFT products, "
             f"O(N log N)) and the iteration count ∝ N^{kit:.2f}.", "",
-            "Stopping tests at 40×40 (*max step*: max_I |march(p)_I - p_I| / max μ pn, the default "
+            "Stopping tests at 40×40 (*max step*: max_I |march(p)_I - p_I| / max_I |march(p)_I|, the default "
             "test; *force step*: Σ_I |march(p)_I - p_I| / Σ_I μ pn_I, the bound on the force change "
             "of the step in μ·fn, option `ftol`, stopping at whichever test passes first):\n",
             "| stopping test | cold ms | warm ms | ramp ms | iterations cold / warm / ramp | "
