@@ -444,9 +444,11 @@ def _describe(r: dict) -> str:
 
 def max_root(e: dict, *, re_tol: float = RE_NEUTRAL) -> int:
     """Index of the root with the largest real part among all non-neutral roots (any
-    frequency, real or complex; :func:`classify_roots`); -1 if there is none."""
+    frequency, real or complex; :func:`classify_roots`), leaving out the "numerical" ones at
+    the linearisation step's Nyquist frequency (an unstable one would be the discrete step's,
+    not the vehicle's); -1 if there is none."""
     c = classify_roots(e, re_tol=re_tol)
-    idx = np.flatnonzero(np.isfinite(e["s"]) & ~c["neutral"])
+    idx = np.flatnonzero(np.isfinite(e["s"]) & ~c["neutral"] & (c["instability"] != "numerical"))
     if idx.size == 0:
         return -1
     return int(idx[np.argmax(e["s"].real[idx])])
@@ -591,7 +593,8 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
     else:
         crit = crossing("re_max")
         status = "critical speed"
-        note = f"linearised system stable below {crit:.1f} km/h; unstable in {ranges} km/h ({span} examined)"
+        note = (f"linearised system stable below {crit:.1f} km/h; unstable in {ranges} km/h ({span} examined)"
+                if crit is not None else f"linearised system unstable in {ranges} km/h ({span} examined)")
     if crit is not None:
         first = min((r for r in table if r["re_max"] >= 0 and r["speed_kmh"] >= crit - tol_kmh),
                     key=lambda r: r["speed_kmh"], default=None)

@@ -7,8 +7,8 @@ two references only:
 - Coulomb's law: ``|p| <= mu pn`` element by element, so ``|F| <= mu fn`` (the discrete NORM
   carries exactly ``fn``);
 - a cold solve of the same discrete problem (same grid, margin, pressure, spin offset) to
-  ``tol = 1e-11``. The default stopping test bounds the last traction step by ``1e-6 mu p_max``;
-  the force difference to the tight solve must be of that order: we require ``<= 1e-6 mu fn``
+  ``tol = 1e-11``. The default stopping test bounds the last traction step by 1e-6 of the
+  largest traction; the force difference to the tight solve must be of that order: we require ``<= 1e-6 mu fn``
   (randomised sweeps of 4300 cold and 12000 warm-started solves, grids 10..60, a/b 0.05..20,
   fn 1 N..200 kN, mu 0.05..1, spin to 20 1/m: largest difference 4.7e-7 mu fn).
 
@@ -278,18 +278,17 @@ def test_bad_input_raises_value_error_naming_value_and_range(bad, msg):
         wheelrail.creep_forces(method="exact", **kw)
 
 
-def test_norm_from_a_one_element_start_is_the_solution_or_raises(solver):
+def test_norm_from_a_one_element_start_is_the_solution(solver):
     """Reference: the same NORM from its default start (Hertz's pressure, tol 1e-8: it
-    reproduces Hertz, test_exact.py). A warm start must give that solution or raise."""
+    reproduces Hertz, test_exact.py). The start with one loaded element must reach that
+    solution (it used to stop at once, reporting convergence, all the load on one element)."""
     g = Grid.around_ellipse(6e-3, 4e-3, 20, 20, 0.1)
     h = solver.hertz_gap(g, 6e-3, 4e-3, 8e4)
     ref = solver.solve_normal(g, h, fn=8e4)
     start = np.zeros((20, 20))
     start[10, 10] = 1.0
-    try:
-        r = solver.solve_normal(g, h, fn=8e4, init=start)
-    except ConvergenceError:
-        return
+    r = solver.solve_normal(g, h, fn=8e4, init=start)      # raises ConvergenceError otherwise
+    assert r.converged
     err = float(np.abs(r.pn - ref.pn).max() / ref.pn.max())
     assert err <= 1e-6, f"{r.iterations} iterations, converged={r.converged}, error {err:.3g} p_max"
 
@@ -316,6 +315,11 @@ def test_prescribed_hertz_pressure_carries_fn_or_raises():
     with pytest.raises(ValueError, match="no element centre"):
         wheelrail.creep_forces(a, b, 8e4, 0.05, 0.0, 0.0, mu=0.3, method="exact", grid=(2, 20),
                                pressure="hertz")
+    # the default pressure (NORM) still solves that grid, from NORM's own start (two rows: the
+    # loaded elements lie on the potential area's edge, which NORM says)
+    with pytest.warns(RuntimeWarning, match="edge of the potential contact area"):
+        r = wheelrail.creep_forces(a, b, 8e4, 0.05, 0.0, 0.0, mu=0.3, method="exact", grid=(2, 20))
+    assert r.extra["converged"] and abs(r.fx) <= 0.3 * 8e4 * (1.0 + 1e-9)
 
 
 def test_tractions_far_below_the_bound_are_solved_to_relative_accuracy():

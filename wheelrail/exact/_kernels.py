@@ -235,6 +235,7 @@ def norm_solve(h, An_hat, cn, dA, target, mode, p, tol, maxit):
                 _real_kernel(An_hat, cn, mx, my, Koff)
                 have_koff = True
             tau = 1.0 / Koff[mx - 1, my - 1]
+            dflag = 0.0
         psum = 0.0
         ncorr = 0
         for i in range(mx):

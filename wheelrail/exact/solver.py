@@ -270,7 +270,7 @@ class ExactSolver:
         residual is <= ``tol`` or, with ``ftol > 0``, when the force-weighted step
         ``sum |f_I| / sum mu pn_I`` (bound on the force change of the last step in units of
         mu fn) is <= ``ftol``: a cheaper test for a given force accuracy (in that study
-        ``ftol = 3e-6`` left errors up to 2e-6 mu fn, ``ftol = 1e-5`` up to 6e-6 mu fn (8.3e-6 in
+        ``ftol = 3e-6`` left errors up to 2e-6 mu fn, ``ftol = 1e-5`` up to 6.6e-6 mu fn (8.3e-6 in
         the 2340 warm solves of the session-5 stress test: a step bound, not an error bound) with
         half the warm-start iterations of the default; default off; ``residual`` stays the
         max-norm step). Raises :class:`ConvergenceError` otherwise (``on_fail="return"``
@@ -374,8 +374,11 @@ class ExactSolver:
             nres = init.extra.get("normal")
         elif pressure == "norm":
             # start NORM from Hertz's ellipsoidal pressure: close to the discrete solution
-            nres = self.solve_normal(g, self.hertz_gap(g, a, b, fn), fn=fn,
-                                     init=_hertz_pressure(g, a, b, fn))
+            try:
+                start = _hertz_pressure(g, a, b, fn)
+            except ValueError:         # no element centre inside the ellipse: NORM's own start
+                start = None
+            nres = self.solve_normal(g, self.hertz_gap(g, a, b, fn), fn=fn, init=start)
             pn = nres.pn
             init = init if isinstance(init, TangentialResult) and init.px.shape == pn.shape else None
         elif pressure == "hertz":
@@ -399,8 +402,9 @@ def _hertz_pressure(grid: Grid, a: float, b: float, fn: float) -> np.ndarray:
     shape = np.sqrt(np.clip(1.0 - (X / a) ** 2 - (Y / b) ** 2, 0.0, None))
     s = shape.sum() * grid.area
     if not s > 0.0:
-        raise ValueError(f"grid {grid.mx} x {grid.my}: no element centre lies inside the "
-                         f"ellipse a = {a!r} m, b = {b!r} m; use a finer grid (mx, my >= 3)")
+        raise ValueError(f"grid {grid.mx} x {grid.my} (element {grid.dx:.3g} x {grid.dy:.3g} m): no "
+                         f"element centre lies inside the ellipse a = {a!r} m, b = {b!r} m; use "
+                         "a finer grid or a smaller margin")
     return shape * (fn / s)
 
 
