@@ -334,3 +334,26 @@ def test_tractions_far_below_the_bound_are_solved_to_relative_accuracy():
         r = wheelrail.creep_forces(a, b, fn, 0.0, 0.0, phi, mu=mu, method="exact", grid=(40, 40))
         assert r.fy == pytest.approx(ref.fy, rel=1e-4)
         assert r.mz == pytest.approx(ref.mz, rel=1e-4)
+
+
+@pytest.mark.parametrize("big, small", [
+    ((1e-3, 0.0, 0.0), (1e-9, 0.0, 0.0)),
+    ((0.0, 5e-4, 5.0), (0.0, 0.0, 1e-6)),
+    ((-2e-3, 1e-3, -3.0), (1e-4, 0.0, 0.0)),     # sign flip to a tenth
+])
+def test_warm_start_across_a_large_jump_costs_no_more_than_a_cold_start(big, small):
+    """After a solve at large creepage, a warm start at near-zero creepage began from the large
+    tractions; the step test is relative to the new, small ones, so it took 2-3.5x the cold
+    iterations (40 x 40: 66-98 against 27-28). The solver now starts such jumps from the
+    previous tractions scaled by the least-squares factor of the rigid slips. References: the
+    cold solve of the same discrete problem (iterations, and its tight solve for the force)."""
+    m = 20
+    a, b, fn, mu = 6e-3, 4e-3, 6e4, 0.3
+    solver = wheelrail.exact.default_solver()
+    prev = solver.solve_hertz(a, b, fn, *big, mu=mu, grid=(m, m))
+    warm = solver.solve_hertz(a, b, fn, *small, mu=mu, grid=(m, m), init=prev)
+    cold = solver.solve_hertz(a, b, fn, *small, mu=mu, grid=(m, m))
+    ref = solver.solve_hertz(a, b, fn, *small, mu=mu, grid=(m, m), **REF)
+    assert warm.converged and cold.converged
+    assert warm.iterations <= cold.iterations + 3
+    _check(warm, ref, mu, fn)

@@ -855,7 +855,11 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     Otherwise, when ``px, py`` come in as the last converged solution ``q``, the iteration
     starts from that solve's last iterate ``x`` instead (as close to the solution: the stopping
     test bounds ``|q - x|``), whose slip for the new creepages is ``w + B x`` without an FFT
-    product: a warm start saves one slip evaluation.
+    product: a warm start saves one slip evaluation. A start that comes in as the last
+    solution ``p1`` but whose rigid slip jumped (``|w - w1| > |w|``, e.g. to near-zero creepage or
+    a sign flip) is replaced by ``lambda p1``, ``lambda`` the least-squares factor of ``w`` on
+    ``w1``: on the linear problem no worse than a start from zero, where ``p1`` took 2-3.5x the
+    cold iterations.
 
     Returns ``(iterations, residual, converged, adhesion)``.
     """
@@ -941,6 +945,27 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     predicted = False
     if nsol >= 2:
         predicted = _predict(W, dv, nc, nsol, head, ii, jj, px, py)
+    if fromlast and not predicted:
+        # a large jump of the rigid slip (|w - w1| > |w|: e.g. to near-zero creepage after a
+        # large one, or a sign flip): p1 would be a worse start than zero, and the step test,
+        # relative to the new (small) tractions, would then take 2-3.5x the cold iterations.
+        # Start from lambda p1 instead, lambda the least-squares factor of w on w1: on the linear
+        # problem its error |w - lambda w1| is never larger than zero's |w| (exact for a pure
+        # scaling); the bound is applied below (_project).
+        Dw1 = W[3 * head]
+        s00 = 0.0
+        s01 = 0.0
+        s11 = 0.0
+        for t in range(n):
+            s00 += dv[t] * dv[t]
+            s01 += dv[t] * Dw1[t]
+            s11 += Dw1[t] * Dw1[t]
+        if s11 > 0.0 and s00 - 2.0 * s01 + s11 > s00:
+            lam = s01 / s11
+            for t in range(nc):
+                px[ii[t], jj[t]] *= lam
+                py[ii[t], jj[t]] *= lam
+            fromlast = False     # the kept iterate and its slip no longer belong to the start
     x = np.zeros(n)
     q = np.zeros(n)
     f = np.zeros(n)
