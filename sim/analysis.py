@@ -210,22 +210,37 @@ def wheel_forces(ser: dict) -> tuple[np.ndarray, np.ndarray]:
     return Q, Y
 
 
-def wheel_load_summary(ser: dict, static_load: float, n_wheelsets: int) -> dict:
+#: start-up excluded from the wheel-load figures (s): the wheelsets start on the mean approach
+#: of their two wheels, a +-19 % release bounce at ~180 Hz that the contact damping takes out
+#: within ~50 ms (tests/sim/test_wheel_load.py; study_0.18 logged every 10 ms: dQ/Q0 0.134 in
+#: the first 20 ms, <= 0.056 after); 0.1 s leaves twice that
+STARTUP_S = 0.1
+
+
+def wheel_load_summary(ser: dict, static_load: float, n_wheelsets: int,
+                       skip_s: float = 0.0) -> dict:
     """Wheel-load figures of a run from :func:`wheel_forces` (all contacts, the hidden one too).
 
     ``min_wheel_load_N`` / ``max_wheel_load_N``: extremes of ``Q`` over the wheels and samples
     (0: a wheel lifted); ``max_load_change_ratio``: ``max |Q - Q0| / Q0`` with ``Q0`` =
     ``static_load`` (EN 14363's dQ/Q0); ``max_y_over_q``: ``max |Y| / Q`` over the samples with
     ``Q > 0.1 Q0`` (Nadal's quotient; a nearly unloaded wheel's ratio means nothing).
-    ``static_load`` in N (> 0); ``n_wheelsets`` wheelsets of the run's arrays are used.
+    ``static_load`` in N (> 0); ``n_wheelsets`` wheelsets of the run's arrays are used; samples
+    with ``ser["t"] < skip_s`` (s, >= 0; the start-up, :data:`STARTUP_S`) are left out.
     """
     if not (static_load > 0.0 and math.isfinite(static_load)):
         raise ValueError(f"static_load must be a finite load > 0 N, got {static_load!r}")
     if n_wheelsets not in (1, 2):
         raise ValueError(f"n_wheelsets must be 1 or 2, got {n_wheelsets!r}")
+    if not (skip_s >= 0.0 and math.isfinite(skip_s)):
+        raise ValueError(f"skip_s must be a finite time >= 0 s, got {skip_s!r}")
     Q, Y = wheel_forces(ser)
     Q = Q[:, :n_wheelsets]
     Y = Y[:, :n_wheelsets]
+    if skip_s > 0.0:
+        keep = np.asarray(ser["t"]) >= skip_s
+        Q = Q[keep]
+        Y = Y[keep]
     nan = {"min_wheel_load_N": math.nan, "max_wheel_load_N": math.nan,
            "max_load_change_ratio": math.nan, "max_y_over_q": math.nan}
     if not np.any(np.isfinite(Q)):

@@ -312,8 +312,10 @@ def summarize(sim: Sim, ser: dict, status: str, why: str, wall: float) -> dict:
         "peak_fy_right_rear_N": nanmaxabs(ser["fy"][:, rr[0], rr[1], rr[2]]),
         "static_wheel_load_N": sim.info.total_mass * builder.G / (2 * nws),
         # vertical wheel load Q over every contact (both table points and the hidden one; 0: the
-        # wheel lifted), dQ/Q0 and Y/Q (sim.analysis.wheel_load_summary)
-        **analysis.wheel_load_summary(ser, sim.info.total_mass * builder.G / (2 * nws), nws),
+        # wheel lifted), dQ/Q0 and Y/Q after the start-up (sim.analysis.wheel_load_summary)
+        "wheel_load_from_s": analysis.STARTUP_S,
+        **analysis.wheel_load_summary(ser, sim.info.total_mass * builder.G / (2 * nws), nws,
+                                      skip_s=analysis.STARTUP_S),
     }
     return summary
 

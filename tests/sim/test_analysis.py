@@ -93,3 +93,19 @@ def test_wheel_load_summary_counts_the_hidden_point():
     assert out["min_wheel_load_N"] == 0.0 and out["max_load_change_ratio"] == pytest.approx(1.0)
     with pytest.raises(ValueError, match="static_load"):
         analysis.wheel_load_summary(ser, 0.0, 1)
+
+
+def test_wheel_load_summary_leaves_out_the_start_up():
+    # a 40 % load spike in the first sample (the release onto the rails) is left out with
+    # skip_s past it, and counted without; Q is 30 kN otherwise (the exact answer by hand)
+    ser = _contacts(4)
+    ser["t"] = np.array([0.0, 0.05, 0.1, 0.2])
+    ser["fn"][:, 0, :, 0] = 30e3
+    ser["fn"][0, 0, 0, 0] = 42e3
+    assert analysis.wheel_load_summary(ser, 30e3, 1)["max_load_change_ratio"] == \
+        pytest.approx(0.4)
+    out = analysis.wheel_load_summary(ser, 30e3, 1, skip_s=0.05)
+    assert out["max_load_change_ratio"] == pytest.approx(0.0, abs=1e-12)
+    assert out["max_wheel_load_N"] == pytest.approx(30e3)
+    with pytest.raises(ValueError, match="skip_s"):
+        analysis.wheel_load_summary(ser, 30e3, 1, skip_s=-1.0)
