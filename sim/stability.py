@@ -142,7 +142,8 @@ def ramp_down(scn: Scenario, out_dir=None, *, v_start_kmh: float | None = None, 
                     break
             if V * 3.6 <= v1 + 1e-9:
                 break
-    res = {"scenario": scn.name, "method": scn.method, "criterion": (
+    res = {"scenario": scn.name, "method": scn.method, "wheel_rail": _wheel_rail(scn),
+           "criterion": (
         f"speed ramp-down at {rate_kmh_per_s} km/h/s from {v0} km/h: hunting amplitude below "
         f"{threshold_m * 1e3:g} mm"), "critical_speed_kmh": crit, "status": status, "envelope": rows}
     if out_dir is not None:
@@ -160,6 +161,15 @@ def ramp_down(scn: Scenario, out_dir=None, *, v_start_kmh: float | None = None, 
         except Exception:
             pass
     return res
+
+
+def _wheel_rail(scn: Scenario) -> str:
+    """What the wheels run on: "cone" (an exact cone, also the study's 0.05 scene) or
+    "profiles" (the study's profile scenes or a contact table): figures keep them apart."""
+    if scn.profiles == "cone" or (scn.profiles == "study" and scn.conicity is not None
+                                  and abs(scn.conicity - 0.05) < 1e-9):
+        return "cone"
+    return "profiles"
 
 
 def critical_speed(scn: Scenario, out_dir=None, *, mode: str = "bisection", progress: bool = False,
@@ -194,8 +204,8 @@ def critical_speed(scn: Scenario, out_dir=None, *, mode: str = "bisection", prog
             if criterion == "wheelsets" else
             "decay of the lateral wheelset motion from the scenario's initial offset and of the carbody's "
             "lateral and yaw motion (windowed-RMS growth rate over the second half < 0)")
-    res = {"scenario": scn.name, "method": scn.method, "criterion": what, "y0_m": scn.y0_m,
-           "duration_s": duration, "runs": runs}
+    res = {"scenario": scn.name, "method": scn.method, "wheel_rail": _wheel_rail(scn),
+           "criterion": what, "y0_m": scn.y0_m, "duration_s": duration, "runs": runs}
     if not test(lo):
         res.update(critical_speed_kmh=None, note=f"unstable already at v_lo = {lo} km/h")
     elif test(hi):

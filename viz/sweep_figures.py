@@ -27,9 +27,22 @@ def _num(v):
     return f
 
 
+def line_groups(rows, x, value):
+    """``{(method, wheel_rail): [(x, value), ...] sorted by x}``: the points one line joins
+    (rows without those keys share the group ``("", "")``)."""
+    groups: dict = {}
+    for r in rows:
+        key = (str(r.get("method", "") or ""), str(r.get("wheel_rail", "") or ""))
+        groups.setdefault(key, []).append((_num(r.get(x)), _num(r.get(value))))
+    for pts in groups.values():
+        pts.sort()
+    return groups
+
+
 def stability_map(path, rows, *, x, y=None, value=None, title=""):
     """With ``y``: points over (x, y), green = stable, red = unstable, grey = failed run;
-    without: ``value`` against ``x`` (one line per distinct ``method`` if present)."""
+    without: ``value`` against ``x`` (one line per distinct ``method`` and ``wheel_rail`` if
+    present: a cone point and profile points are not joined)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     if y:
         for r in rows:
@@ -48,12 +61,10 @@ def stability_map(path, rows, *, x, y=None, value=None, title=""):
         ax.set_ylabel(LABELS.get(y, y))
     else:
         value = value or "critical_speed_kmh"
-        groups: dict = {}
-        for r in rows:
-            groups.setdefault(r.get("method", ""), []).append((_num(r.get(x)), _num(r.get(value))))
-        for g, pts in groups.items():
-            pts.sort()
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=str(g) or value)
+        for (meth, wr), pts in line_groups(rows, x, value).items():
+            label = ", ".join(v for v in (meth, wr) if v) or value
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-" if wr != "cone" else "D--",
+                    label=label)
         ax.set_ylabel(LABELS.get(value, value))
     ax.set_xlabel(LABELS.get(x, x))
     ax.grid(True, alpha=0.3)
