@@ -1,4 +1,4 @@
-"""The critical-speed figure of a sweep: which points one line joins."""
+"""Static figures: which points one line joins (sweeps), how patch arrows are thinned."""
 from __future__ import annotations
 
 from viz import sweep_figures
@@ -16,3 +16,17 @@ def test_cone_and_profile_points_are_not_joined(tmp_path):
     # rows without the keys (older sweep tables) still form one line
     old = [{k: v for k, v in r.items() if k != "wheel_rail"} for r in rows]
     assert list(sweep_figures.line_groups(old, "conicity", "critical_speed_kmh")) == [("fastsim", "")]
+
+
+def test_patch_arrows_are_thinned_to_one_per_cell():
+    # a 40 x 40 lattice of points: one arrow per cell of the 16 x 16 lattice, so 256, each in
+    # its own cell (by construction of the thinning, counted here by hand)
+    import numpy as np
+    from viz.contact_figures import _one_per_cell
+    x, y = np.meshgrid(np.linspace(-6, 6, 40), np.linspace(-4, 4, 40), indexing="ij")
+    k = _one_per_cell(x, y)
+    assert k.size == 256
+    cells = {(min(int(16 * (x.ravel()[i] + 6) / 12), 15), min(int(16 * (y.ravel()[i] + 4) / 8), 15))
+             for i in k}
+    assert len(cells) == 256
+    assert _one_per_cell(np.zeros(0), np.zeros(0)).size == 0
