@@ -49,11 +49,9 @@ def test_bad_options(kw, match):
 def test_zero_load_gives_zero_forces(method):
     args = dict(OK, fn=0.0)
     r = creep_forces(**args, mu=0.3, method=method)
-    if method == "linear":
-        # the linear theory does not depend on fn (only on a, b)
-        assert math.isfinite(r.fx)
-    else:
-        assert (r.fx, r.fy, r.mz) == (0.0, 0.0, 0.0)
+    # fn = 0 is no contact (README, "Methods": "fn = 0 gives zero forces"), for every method
+    assert (r.fx, r.fy, r.mz) == (0.0, 0.0, 0.0)
+    if method != "linear":
         assert np.all(np.isfinite(r.px)) and np.all(r.pn == 0)
 
 
