@@ -118,10 +118,11 @@ def test_entities_and_time_series(recording):
     np.testing.assert_allclose(tr, ts["body_pos"][::3, 4], rtol=1e-6, atol=1e-6)
     q = np.array([r[1][0] for r in rec["/vehicle/axle1"]["Transform3D:quaternion"]])
     np.testing.assert_allclose(q, ts["body_quat"][::3, 3][:, [1, 2, 3, 0]], atol=1e-6)
-    # ellipse outline: semi-axes a, -b in mm
+    # ellipse outline: semi-axes a, -b in mm; both extremes are vertices of the polyline
+    # (angles 0 and pi/2 are samples of the 65-point outline), so equal to float32 rounding
     strip = np.array(rec["/patches/rear_right_tread/ellipse"]["LineStrips2D:strips"][1][1][0])
     np.testing.assert_allclose(strip[:, 0].max(), ts["a"][3, 1, 1, 0] * 1e3, rtol=1e-5)
-    np.testing.assert_allclose(-strip[:, 1].min(), ts["b"][3, 1, 1, 0] * 1e3, rtol=1e-2)
+    np.testing.assert_allclose(-strip[:, 1].min(), ts["b"][3, 1, 1, 0] * 1e3, rtol=1e-5)
     # a blueprint store exists, so the file opens in the intended layout
     assert rc.RrdReader(path).blueprints()
 
