@@ -139,8 +139,9 @@ def test_study_finding_fastsim_errs_most_at_highest_conicity(tmp_path, family):
     to the peak |Fy|. Not held, and recorded in docs/validation/comparison.md: on the
     profiles the max Fx error is largest at 0.18 (a half-saturated longitudinal creepage at a
     load peak, little spin)."""
-    if "exact" not in wheelrail.methods():
-        pytest.skip("the exact solver is not registered")
+    # the exact solver is always registered (tests/wheelrail/test_exact.py); a skip here would
+    # hide the study's finding
+    assert "exact" in wheelrail.methods()
     import pathlib
 
     from sim import runner, scenario
@@ -149,8 +150,7 @@ def test_study_finding_fastsim_errs_most_at_highest_conicity(tmp_path, family):
     rows, phi, rel = {}, {}, {}
     for lam in ("0.05", "0.18", "0.40"):
         toml = here / f"{family}_{lam}.toml"
-        if not toml.exists():
-            pytest.skip(f"{toml} is absent")
+        assert toml.exists(), f"{toml} is absent (the study scenes ship in sim/scenarios)"
         scn = scenario.load(toml).replace(duration_s=2.0).validate()
         run = tmp_path / lam
         runner.run(scn, run)
