@@ -53,8 +53,6 @@ def test_two_circles_analytic(side, y, roll):
     Cr = np.array([gauge / 2 - sg, -Rr])
     # wheel circle centre in the wheelset frame (u, v) = (d_w, Rw - r0), rolled, at (y, zc)
     u, v = d_w, Rw - R0
-    zc = c.z - (u * math.sin(th) + (-R0 + (Rw - math.sqrt(Rw ** 2 - (c.s_wheel) ** 2))) * math.cos(th)
-                + 0.0) + 0.0  # placeholder, recomputed below from the touching condition
     ct, st = math.cos(th), math.sin(th)
     Cw0 = np.array([yl + u * ct - v * st, u * st + v * ct])         # with zc = 0
     # touching: |Cw - Cr| = Rw + Rr with Cw = Cw0 + (0, zc)
@@ -152,7 +150,10 @@ def test_delta_r_continuous_where_the_contact_does_not_jump():
 
 def test_flange_contact_clearance_follows_the_gauge():
     # widening the gauge by 2 mm moves the flange contact 1 mm further out (each rail moves
-    # 1 mm); the onset is where the steepest touching point exceeds 1 rad
+    # 1 mm); the onset is where the steepest touching point exceeds 1 rad. Reference for the
+    # onset at the nominal gauge: CONTACT's Manchester benchmark A-2.2 (mbench_a22_right.ref_out,
+    # same S1002 / UIC60 1:40, 1435 / 1360 mm): the contact angle jumps from 0.418 rad at
+    # y_ws = 6.0 mm to 1.159 rad at 6.5 mm (with the benchmark's yaw; ours without yaw: 6.26 mm)
     def onset(gauge):
         geo = G.WheelsetGeometry(P.s1002(), P.rail_60e1(1 / 40), gauge=gauge)
         lo, hi = 0.004, 0.010
@@ -165,7 +166,7 @@ def test_flange_contact_clearance_follows_the_gauge():
         return hi
 
     y1, y2 = onset(1.435), onset(1.437)
-    assert 0.006 < y1 < 0.0075
+    assert 0.006 < y1 <= 0.0065
     assert y2 - y1 == pytest.approx(0.001, abs=1.5e-4)
 
 
