@@ -16,7 +16,8 @@ SCN = pathlib.Path(__file__).resolve().parents[2] / "sim" / "scenarios" / "study
 @pytest.mark.parametrize("vertical", ["elastic", "rigid"])
 def test_static_wheel_loads_sum_to_weight(vertical):
     # Newton's first law: at rest (no tangential forces, method "none", V = 0) the vertical
-    # components of the four normal forces, fn cos(gamma), sum to the weight m g within 0.1 %.
+    # components of the four normal forces, fn cos(gamma), sum to the weight m g. After 1.5 s
+    # of settling the residual is 7e-9 (elastic) and 2e-14 (rigid) of m g: 1e-6 allowed.
     scn = scenario.load(SCN).replace(method="none", speed_kmh=0.0, y0_m=0.0, vertical=vertical).validate()
     sim = runner.prepare(scn)
     m, d = sim.model, sim.data
@@ -27,10 +28,11 @@ def test_static_wheel_loads_sum_to_weight(vertical):
     fz = float(np.sum(o[..., coupling.O_FN] * np.cos(o[..., coupling.O_GAMMA])))
     weight = sim.info.total_mass * builder.G
     assert m.body_subtreemass[0] == pytest.approx(sim.info.total_mass, rel=1e-12)
-    assert fz == pytest.approx(weight, rel=1e-3)
-    # and the load is shared evenly: each wheel carries a quarter within 2 %
+    assert fz == pytest.approx(weight, rel=1e-6)
+    # and the load is shared evenly (the vehicle is symmetric fore-aft and left-right): each
+    # wheel carries a quarter, to the same 1e-6 (measured 7e-9 / 2.5e-14)
     wheel = np.sum(o[..., coupling.O_FN] * np.cos(o[..., coupling.O_GAMMA]), axis=2)
-    assert np.allclose(wheel, weight / 4, rtol=0.02)
+    np.testing.assert_allclose(wheel, weight / 4, rtol=1e-6, atol=0)
 
 
 def test_flexible_carbody_bending_frequency():
