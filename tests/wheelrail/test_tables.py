@@ -240,7 +240,9 @@ def test_penetration_formula_against_the_contact_search():
             kk = min(ks, key=lambda q: out[s, q, F_GAP])
             lin = penetration(s, out[s, kk, F_GAP], out[s, kk, F_GAMMA], out[s, kk, F_YW], out[s, kk, F_ZW],
                               pose[1], pose[0], z, roll)
-            assert lin == pytest.approx(exact, rel=0.03, abs=2e-7), (s, dz, dth)
+            # linearisation error second order in the pose change: (l0 dtheta)^2 / R ~ 1e-9 m
+            # (dtheta <= 3e-5 rad, rail crown R 0.3 m); measured <= 2.7e-9 m, 1.1e-3 relative
+            assert lin == pytest.approx(exact, rel=3e-3, abs=2e-8), (s, dz, dth)
 
 
 def test_study_scenes():
