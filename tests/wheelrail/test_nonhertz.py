@@ -45,6 +45,9 @@ def hgap(hz):
 #  * stripes: exact Hertz ellipse by construction; the force is a midpoint sum over 20 strips,
 #    O(1/my^2) -> area and p0 to 1.5 %, semi-axes to 1 %;
 #  * exact-gap (60 x 60): discretisation of NORM, ~1/mx -> area 3 %, p0 2 %, approach 1 %;
+#    its semi-axes are the contact elements' extents (wheelrail/nonhertz/reference.py), each
+#    edge within about one element of the true one: one element is 2.2 b / 60 = 3.7 % of b,
+#    whence 5 % (measured +2.7 % in b, -0.6 % in a);
 #  * kik-piotrowski: not Hertz by design (virtual penetration 0.55 instead of the exact 1/2
 #    for a circle, aspect sqrt(B/A)); its circle-case values are derived analytically below.
 TOL = {"equivalent-elastic": dict(area=1e-3, p=1e-3, d=1e-3, ab=1e-3),

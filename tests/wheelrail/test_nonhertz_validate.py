@@ -17,7 +17,11 @@ pytestmark = pytest.mark.validate
 
 @pytest.fixture(scope="module")
 def cases():
-    return C.standard_cases(SHARED if SHARED.is_dir() else None)
+    # 4 S1002 cases, plus 3 on the measured wheels of ../shared/profiles when it is there
+    # (standard_cases leaves a missing file out silently: the count makes that visible)
+    out = C.standard_cases(SHARED if SHARED.is_dir() else None)
+    assert len(out) == (7 if SHARED.is_dir() else 4), [c.name for c in out]
+    return out
 
 
 def test_exact_gap_grid_convergence(cases):
