@@ -61,5 +61,9 @@ def test_flexible_carbody_bending_frequency():
     Ic = m.body_inertia[m.body("carbody").id][1]
     ks = p["leaf_spring"]["stiffness"]
     lever = p["wheelset"]["semi_wheelbase"] - 0.5 * p["carbody"]["half_size"][0]
-    w2 = (2 * math.pi * p["carbody"]["bending_frequency"]) ** 2 + 2 * ks * lever ** 2 / Ic
+    w_free = 2 * math.pi * p["carbody"]["bending_frequency"]
+    w2 = w_free ** 2 + 2 * ks * lever ** 2 / Ic
     assert abs(s[i].imag) == pytest.approx(math.sqrt(w2), rel=0.02)
+    # the 2 % alone would also pass the free-free frequency (the springs add 2.6 % here): the
+    # model must be nearer the spring-stiffened value (measured -0.83 %) than the free one (+1.7 %)
+    assert abs(abs(s[i].imag) / math.sqrt(w2) - 1) < abs(abs(s[i].imag) / w_free - 1)
