@@ -106,7 +106,8 @@ def test_creepages_of_a_yawed_and_sliding_wheelset():
         g = o[side, O_GAMMA]
         # spin Omega is V / r0: the contact point on a radius r = r0 exactly at y = 0
         expect = (vy - V * math.sin(psi)) * math.cos(g) / V - psi * math.sin(g) * math.tan(g)
-        assert o[side, O_ETA] == pytest.approx(expect, rel=2e-3)
+        # measured 1.2e-7 relative; dropping the lead term (-psi cos(gamma)) is 6 % off
+        assert o[side, O_ETA] == pytest.approx(expect, rel=1e-5)
 
 
 def test_bad_inputs_are_value_errors():
