@@ -86,3 +86,23 @@ def test_c33_is_interpolated_in_c_not_in_its_inverse():
     assert kalker.coefficients(10.0, nu)[3] == pytest.approx(want, rel=1e-9)
     inverse = 1.0 / (l0 / c[0] + l1 / c[1] + l2 / c[2])
     assert abs(want / inverse - 1.0) > 0.03          # the two rules are far apart here
+
+
+def test_table_entries_against_an_independent_copy():
+    # The test above checks the interpolation against our own table; this pins table values to
+    # an independent copy of Kalker 1990 Table E.3: CONTACT (eve70a/CONTACT, src/m_hertz.f90,
+    # routine linrol, data cij; C11, C22, C23, no C33), rows a/b = 0.1, 0.5, 1 and b/a = 0.1,
+    # 0.5, columns nu = 0, 0.25, 0.5. (All 60 C11-C23 entries agreed when this was written.)
+    contact = {  # (case, g): ((C11 x3), (C22 x3), (C23 x3))
+        ("a<b", 0.1): ((2.51, 3.31, 4.85), (2.51, 2.52, 2.53), (0.334, 0.473, 0.731)),
+        ("a<b", 0.5): ((2.88, 3.62, 4.83), (2.88, 3.01, 3.14), (0.827, 0.929, 1.07)),
+        ("a<b", 1.0): ((3.40, 4.12, 5.20), (3.40, 3.67, 3.98), (1.33, 1.47, 1.63)),
+        ("a>b", 0.1): ((10.7, 11.7, 12.9), (10.7, 12.8, 16.0), (12.2, 14.6, 18.0)),
+        ("a>b", 0.5): ((4.37, 5.10, 6.11), (4.37, 4.90, 5.56), (2.35, 2.62, 2.96)),
+    }
+    for (case, g), coefs in contact.items():
+        tab = TABLE_A_LT_B if case == "a<b" else TABLE_B_LT_A
+        i = int(np.argmin(np.abs(G_ROWS - g)))
+        assert G_ROWS[i] == pytest.approx(g)
+        for c, row in enumerate(coefs):
+            assert tuple(tab[i, c, :]) == pytest.approx(row, abs=1e-12), (case, g, c)
