@@ -172,9 +172,32 @@ def test_contact_carter2d_long_strip(solver):
         r = solver.solve_tangential(g, pn, -0.4 * xic, 0.0, 0.0, mu=mu, maxit=2000)
         j = g.my // 2
         out.append(r.px[:, j].sum() / (mu * pn[:, j].sum()))
-    assert out[0] == pytest.approx(0.6480, abs=5e-4)       # CONTACT, same element size
+    # (elements of 2.1 a / 55 = 0.038 mm, not CONTACT's 0.04 mm: its own grid is checked below)
+    assert out[0] == pytest.approx(0.6480, abs=5e-4)
     assert abs(out[1] - 0.64) < abs(out[0] - 0.64) / 1.5    # converging to Carter
     assert out[1] == pytest.approx(0.64, abs=1e-3)
+
+
+def test_contact_carter2d_on_contacts_own_grid(solver):
+    """CONTACT example carter2d on its own discretisation (carter2d.inp): MX = 55 elements of
+    DX = 0.04 mm, first centre XC1 = -1.05 mm, one row DY = 200 mm wide (here two rows of
+    100 mm: our grids need my >= 2), undeformed distance B1 x^2 with B1 = 0.001 1/mm, FN =
+    35780 N, CKSI = -0.00024, mu = 0.3, G = 82000 N/mm², nu = 0.28, pressure from NORM.
+    Fx/(mu Fn) and PMAX of carter2d.ref_out reproduced to their printed digits."""
+    import warnings
+    out = shared_path("contact-examples", "carter2d.ref_out").read_text().splitlines()
+    i = next(k for k, l in enumerate(out) if "FX/FSTAT/FN" in l)
+    tok = out[i + 1].split()
+    fx_ref, pmax_ref = _printed(tok[1]), _printed(tok[4])
+    g = Grid.from_bounds(-1.07e-3, 1.13e-3, -0.1, 0.1, 55, 2)
+    X, _ = g.mesh()
+    with warnings.catch_warnings():
+        # every element of the full-width rows is on the grid's y edge by construction
+        warnings.filterwarnings("ignore", message="NORM: .*edge of the potential contact area")
+        n = solver.solve_normal(g, 1.0 * X ** 2, fn=35780.0)       # B1 = 0.001 1/mm = 1 1/m
+    r = solver.solve_tangential(g, n.pn, -0.00024, 0.0, 0.0, mu=0.3, maxit=2000)
+    assert abs(r.fx / (0.3 * 35780.0) - fx_ref[0]) <= fx_ref[1]      # measured 0.64798
+    assert abs(n.pn.max() / 1e6 - pmax_ref[0]) <= pmax_ref[1]          # measured 113.893
 
 
 def test_tang_solution_satisfies_coulomb_and_adhesion_conditions(solver):
