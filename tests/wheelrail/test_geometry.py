@@ -300,8 +300,9 @@ def test_klingel_wavelength_method_cone_and_square_wave():
 
 def test_both_en15302_methods_agree_on_s1002_60e1():
     # for a Δr close to linear over the amplitude the two EN 15302 methods coincide; S1002 /
-    # 60E1 at 4 mm (no flange contact within 1.25 x 4 mm) within 10 %
+    # 60E1 at 4 mm (no flange contact within 1.25 x 4 mm) within 2 % (measured 0.159 54 and
+    # 0.158 79, -0.47 %; the tread's Δr is not exactly linear, so not to round-off)
     geo = _s1002_60e1()
     a = G.equivalent_conicity(None, None, 0.004, geometry=geo, dy=5e-5)
     b = G.equivalent_conicity(None, None, 0.004, geometry=geo, dy=5e-5, method="wavelength")
-    assert b == pytest.approx(a, rel=0.10)
+    assert b == pytest.approx(a, rel=0.02)

@@ -90,9 +90,11 @@ def test_equivalent_elastic_tangential_is_fastsim_elliptic_on_a_hertzian_gap(hz,
                                  method="fastsim-elliptic", grid=(20, 20))
     r = patch_forces(hgap, 1e-3, -2e-3, 0.2, mu=0.3, fn=FN, method="equivalent-elastic")
     s = 0.3 * FN
-    assert r.fx == pytest.approx(ref.fx, abs=1e-3 * s)
-    assert r.fy == pytest.approx(ref.fy, abs=1e-3 * s)
-    assert r.mz == pytest.approx(ref.mz, abs=1e-3 * s * hz.a)
+    # only the ellipse differs, by the sampled gap (area 1.6e-5 off Hertz, above): measured
+    # <= 4.1e-6 mu fn
+    assert r.fx == pytest.approx(ref.fx, abs=1e-4 * s)
+    assert r.fy == pytest.approx(ref.fy, abs=1e-4 * s)
+    assert r.mz == pytest.approx(ref.mz, abs=1e-4 * s * hz.a)
 
 
 @pytest.mark.parametrize("method", ["equivalent-elastic", "stripes"])
@@ -102,8 +104,9 @@ def test_linear_limit_is_kalkers_linear_theory(method, hz, hgap):
     xi, eta = 1e-5, 1e-5
     fx, fy, _ = kalker.linear_forces(hz.a, hz.b, xi, eta, 0.0, E=E, nu=NU)
     r = patch_forces(hgap, xi, eta, 0.0, mu=10.0, fn=FN, method=method, grid=(40, 40))
-    assert r.fx == pytest.approx(fx, rel=0.02)
-    assert r.fy == pytest.approx(fy, rel=0.02)
+    # 40 x 40 midpoint sums, O(1/m^2): measured 3.3e-4 (equivalent-elastic), 5.2e-4 (stripes)
+    assert r.fx == pytest.approx(fx, rel=3e-3)
+    assert r.fy == pytest.approx(fy, rel=3e-3)
 
 
 @pytest.mark.parametrize("method", ["equivalent-elastic", "stripes"])
