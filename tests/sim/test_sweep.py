@@ -2,7 +2,7 @@
 
 The points are short free-wheelset runs on cones (sim/scenarios/klingel_wheelset.toml, 0.3 s
 simulated) so that the engine, not the physics, is under test; the physics of each run is
-tested in test_runner/test_klingel.
+tested in test_run / test_klingel.
 """
 import csv
 import os
