@@ -54,18 +54,19 @@ def _force_across_switch(tmp_path, tab, hidden_window):
         d.qpos[qa + 1] = y
         qf, _ = coupling.evaluate(d)
         F.append(qf[da:da + 6].copy())
-    return F, coupling.hidden_outputs(d.userdata)[0, 0]
+    return F, coupling.hidden_outputs(d.userdata)[0, 0], i
 
 
 def test_wheelset_force_is_continuous_across_a_branch_switch(tmp_path, s1002_table):
-    (f0, f1), hid = _force_across_switch(tmp_path, s1002_table, 5e-4)
+    (f0, f1), hid, i = _force_across_switch(tmp_path, s1002_table, 5e-4)
     assert hid[coupling.O_FN] > 1e3                      # the root point, hidden, carries load
-    assert abs(hid[coupling.O_GAMMA] - 0.52) < 0.1
+    # and it is the table's flange-root point of node i (contact angle 0.524 rad), not the flange
+    assert hid[coupling.O_GAMMA] == pytest.approx(s1002_table.data[0, 1, F_GAMMA, i], abs=1e-9)
     np.testing.assert_allclose(f1, f0, rtol=1e-4, atol=1e-3 * np.abs(f0[:3]).max())
 
 
 def test_without_the_hidden_point_the_force_jumps(tmp_path, s1002_table):
     # the artefact the hidden point removes (the test above can fail): the root point's load
     # (55 kN here) vanishes at the switch
-    (f0, f1), _ = _force_across_switch(tmp_path, s1002_table, 0.0)
+    (f0, f1), _, _ = _force_across_switch(tmp_path, s1002_table, 0.0)
     assert abs(f1[2] - f0[2]) > 0.3 * abs(f0[2])
