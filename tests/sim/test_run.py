@@ -27,7 +27,7 @@ def test_run_writes_summary_timeseries_and_figure(tmp_path):
     for k in KEYS:
         assert k in s, k
     assert s["status"] == "ok" and s["method"] == "fastsim" and s["conicity"] == 0.4
-    assert s["simulated_s"] == pytest.approx(0.6, abs=0.01)
+    assert s["simulated_s"] == pytest.approx(0.6, rel=1e-9)
     n = ts["t"].shape[0]
     assert ts["wheelset_y"].shape == (n, 2) and ts["carbody_yaw"].shape == (n,)
     for f in ("a", "b", "fn", "xi", "eta", "phi", "fx", "fy", "mz", "gamma", "r", "yr", "mu"):
@@ -35,9 +35,10 @@ def test_run_writes_summary_timeseries_and_figure(tmp_path):
     assert ts["body_pos"].shape[:2] == (n, len(ts["body_names"]))
     assert ts["wheelset_y"][0, 0] == pytest.approx(0.003, abs=2e-5)       # initial offset
     assert np.all(ts["fn"][:, :, :, 0] > 0)                                # tread contacts loaded
-    # body x in the track frame advances with the speed (90 km/h = 25 m/s)
+    # body x in the track frame advances with the speed (90 km/h = 25 m/s); the carbody's own
+    # longitudinal sway on its links is small (measured -4.8e-5 of the 15 m): 1e-3
     i = list(ts["body_names"]).index("carbody")
-    assert ts["body_pos"][-1, i, 0] - ts["body_pos"][0, i, 0] == pytest.approx(25.0 * 0.6, rel=0.01)
+    assert ts["body_pos"][-1, i, 0] - ts["body_pos"][0, i, 0] == pytest.approx(25.0 * 0.6, rel=1e-3)
     assert (out / "wheelset_y.png").stat().st_size > 1000
 
 
