@@ -100,7 +100,7 @@ def test_contact_test_table_all_3220_cases(solver):
         worst = max(worst, abs(r.fx / (T.MU * T.FN) - fx), abs(r.fy / (T.MU * T.FN) - fy),
                     abs(r.mz / (T.MU * T.FN * cp) - mz))
         worst_slip = max(worst_slip, abs(100 * r.slip_fraction - slip))
-    # the file prints 6 decimals (half a unit: 5e-7); measured worst 5.5e-7 (49 of 9660 values
+    # the file prints 6 decimals (half a unit: 5e-7); measured worst 5.5e-7 (49 of the 3220 cases
     # just above 5e-7: the print's rounding plus both solvers' stopping tolerances): 1e-6
     assert worst < 1e-6
     assert worst_slip < 0.051
