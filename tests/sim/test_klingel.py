@@ -34,8 +34,10 @@ def _kinematic_wavelength(tab):
 
 @pytest.mark.parametrize("conicity, against, tol", [
     (0.05, "klingel", 0.03),       # the issue's acceptance: within 3 % of eq. 12
-    (0.05, "kinematic", 0.01),     # and within 1 % of the exact cone's pure-rolling wavelength
-    (0.20, "kinematic", 0.01),
+    # and within 0.3 % of the exact cone's pure-rolling wavelength (measured +0.025 % at 0.05,
+    # +0.054 % at 0.20), which is 1.5 % / 6 % longer than eq. 12's: the correction is resolved
+    (0.05, "kinematic", 0.003),
+    (0.20, "kinematic", 0.003),
 ])
 def test_free_wheelset_wavelength(conicity, against, tol):
     scn = scenario.load(SCN)
