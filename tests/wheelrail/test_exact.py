@@ -265,13 +265,15 @@ def test_full_slip(solver, xi, eta, phi):
 
 
 def test_linear_limit_close_to_kalker(solver):
-    """Fast check (40 x 40, pure adhesion): C11, C22 within 3 %, C23, C33 within 6 % of Kalker's
-    Table E.3 at a/b = 1 (first-order convergence from above; converged study: validate test)."""
+    """Fast check (40 x 40, pure adhesion): C11, C22, C23 within 3 %, C33 within 6 % of Kalker's
+    Table E.3 at a/b = 1, approached from above (first-order convergence; measured +1.2, +1.4,
+    +1.0, +4.3 %; converged study: validate test)."""
     a = b = 5e-3
     C = _cij(solver, a, b, 40)
     ref = kalker.coefficients(1.0, NU)
-    for c, r, tol in zip(C, ref, (0.03, 0.03, 0.06, 0.06)):
+    for c, r, tol in zip(C, ref, (0.03, 0.03, 0.03, 0.06)):
         assert c == pytest.approx(r, rel=tol)
+        assert c > r
 
 
 def _cij(solver, a, b, m, margin=0.1):
