@@ -160,12 +160,15 @@ class Scenario:
             raise ValueError(f"track.conicity must be in (0, 1) for a cone scene, got {self.conicity!r}")
         if self.profiles == "table" and not self.table_path:
             raise ValueError("track.table (path of a ContactTable .npz) is needed when profiles = 'table'")
-        for k, lo, hi, unit in (("speed_kmh", 0.0, 600.0, " km/h"), ("duration_s", 0.0, 3600.0, " s"),
-                                ("mu", *MU_RANGE, ""), ("v_lo_kmh", 0.0, 600.0, " km/h"),
-                                ("v_hi_kmh", 0.0, 600.0, " km/h"), ("crit_duration_s", 0.0, 3600.0, " s")):
+        for k, lo, hi, unit in (("speed_kmh", 0.0, 600.0, " km/h"), ("mu", *MU_RANGE, ""),
+                                ("v_lo_kmh", 0.0, 600.0, " km/h"), ("v_hi_kmh", 0.0, 600.0, " km/h")):
             v = getattr(self, k)
             if not (math.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f"{k} must be in [{lo:g}, {hi:g}]{unit}, got {v!r}")
+        for k in ("duration_s", "crit_duration_s"):   # a run of no time has nothing to report
+            v = getattr(self, k)
+            if not (math.isfinite(v) and 0.0 < v <= 3600.0):
+                raise ValueError(f"{k} must be in (0, 3600] s, got {v!r}")
         if not (self.v_lo_kmh < self.v_hi_kmh):
             raise ValueError(f"critical_speed.v_lo_kmh must be < v_hi_kmh, got {self.v_lo_kmh!r} "
                              f">= {self.v_hi_kmh!r} km/h")

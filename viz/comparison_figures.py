@@ -182,6 +182,21 @@ def patch_comparison(path, results, *, title=""):
     return _save(fig, path)
 
 
+def _float(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def time_axis_limits(scenes):
+    """(lo, hi) of the time axis of :func:`error_summary`: every method's and the reference's
+    time per call inside, a factor 1.5 of room each side; None without a positive time."""
+    t = [_float(r.get("us_per_call")) for rows in scenes.values() for r in rows]
+    t = [v for v in t if math.isfinite(v) and v > 0.0]
+    return (min(t) / 1.5, max(t) * 1.5) if t else None
+
+
 def error_summary(path, scenes, *, reference="exact", title=""):
     """``scenes`` = {scene label: list of rows} with the keys of comparison.csv (``method``,
     ``fx_max_err_N`` ...). Left, middle: max |Fx|, |Fy| error per method and scene (bars, kN);
@@ -213,10 +228,13 @@ def error_summary(path, scenes, *, reference="exact", title=""):
                 continue
             ax2.loglog(float(r["us_per_call"]), max(err, 1e-3), markers[k % len(markers)],
                        color=_style(m).get("color"), label=f"{m}, {s}")
+    lim = time_axis_limits(scenes)
     for s in labels:
         row = next((r for r in scenes[s] if r["method"] == reference), None)
         if row:
             ax2.axvline(float(row["us_per_call"]), color="k", lw=0.8, ls="--")
+    if lim:   # axvline does not widen the axis: every reference line must be inside it
+        ax2.set_xlim(*lim)
     ax2.set_xlabel(f"time per call (µs); dashed: {reference}")
     ax2.set_ylabel("RMS error of (Fx, Fy) over the cycle (N)")
     ax2.grid(True, which="both", alpha=0.3)

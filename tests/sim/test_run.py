@@ -103,6 +103,7 @@ def test_flange_clearance_and_lift_status():
     ("mu", "2.5", r"mu must be in \[0, 2\]"),
     ("dt_s", "2e-3", r"dt = 0.002 s is outside the allowed range \(0, 0.001\] s"),
     ("grid", '"20"', r"grid must be a pair of integers"),
+    ("duration_s", "0.0", r"duration_s must be in \(0, 3600\] s, got 0.0"),
 ])
 def test_scenario_values_are_validated_with_their_name_and_range(tmp_path, key, value, match):
     p = tmp_path / "bad.toml"

@@ -30,3 +30,18 @@ def test_patch_arrows_are_thinned_to_one_per_cell():
              for i in k}
     assert len(cells) == 256
     assert _one_per_cell(np.zeros(0), np.zeros(0)).size == 0
+
+
+def test_comparison_time_axis_holds_every_reference_line(tmp_path):
+    # the 0.4 scene's exact solve (10 141 us) fell off the axis, which autoscaled to the
+    # methods' points only; the limits must hold every time per call, reference lines too
+    from viz import comparison_figures as cf
+    row = dict(fx_max_err_N=1.0, fy_max_err_N=2.0, fx_rms_err_N=0.5, fy_rms_err_N=1.0)
+    scenes = {"0.18": [dict(row, method="fastsim", us_per_call=13.0),
+                       dict(row, method="exact", us_per_call=4800.0)],
+              "0.40": [dict(row, method="fastsim", us_per_call=14.0),
+                       dict(row, method="exact", us_per_call=10141.0)]}
+    lo, hi = cf.time_axis_limits(scenes)
+    assert lo <= 13.0 and hi >= 10141.0
+    assert cf.time_axis_limits({"x": [dict(row, method="exact", us_per_call="nan")]}) is None
+    assert cf.error_summary(tmp_path / "s.png", scenes).exists()
