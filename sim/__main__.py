@@ -13,7 +13,14 @@ import os
 import pathlib
 import sys
 
-from . import runner, scenario
+from . import scenario
+
+
+def _runner():
+    """sim.runner, imported on first use: it loads the force callback, whose numba cfunc compiles
+    on import (minutes on a cold cache), so that ``--help`` and input errors stay instant."""
+    from . import runner
+    return runner
 
 HERE = pathlib.Path(__file__).resolve().parent
 STUDY = ("study_0.18", "study_0.40", "study_0.05")
@@ -55,7 +62,7 @@ def cmd_run(a) -> int:
     if over:
         scn = scn.replace(**over).validate()
     out = pathlib.Path(a.out or f"out/{scn.name}")
-    s, _ = runner.run(scn, out, progress=not a.quiet)
+    s, _ = _runner().run(scn, out, progress=not a.quiet)
     s = json.loads((out / "summary.json").read_text())
     _print_summary(s)
     print(f"wrote {out}/summary.json, timeseries.npz, wheelset_y.png")
@@ -103,7 +110,7 @@ def cmd_dt(a) -> int:
     for integ in a.integrators:
         res = numerics.dt_study(scn, integrator=integ, dt0=a.dt0, n=a.n, duration=a.duration,
                                 out_dir=out, progress=not a.quiet)
-        print(json.dumps(runner._jsonable(res), indent=1))
+        print(json.dumps(_runner()._jsonable(res), indent=1))
     return 0
 
 
@@ -128,11 +135,11 @@ def cmd_study(a) -> int:
             scn = scn.replace(method=a.method).validate()
         if a.duration is not None:
             scn = scn.replace(duration_s=a.duration).validate()
-        s, _ = runner.run(scn, out / name, progress=not a.quiet)
+        s, _ = _runner().run(scn, out / name, progress=not a.quiet)
         _print_summary(s)
         rows.append(s)
     code = max(exit_code(r["status"]) for r in rows)
-    (out / "study_summary.json").write_text(json.dumps(runner._jsonable(rows), indent=2) + "\n")
+    (out / "study_summary.json").write_text(json.dumps(_runner()._jsonable(rows), indent=2) + "\n")
     # hooks: the contact-demo curves (cheap) and, when present, the recompute comparison
     extras = () if a.no_extras else (("sim.contact_demo", "creep-force curves"),
                                      ("sim.recompute", "recompute comparison"))

@@ -112,3 +112,16 @@ def test_contact_demo_times_each_method_after_a_warm_up(monkeypatch, tmp_path):
     assert set(timing) == {"linear", "fastsim"}
     for m, us in timing.items():
         assert us == pytest.approx(1.0, rel=1e-6), m
+
+
+def test_help_and_input_errors_do_not_load_the_force_callback():
+    # sim.coupling compiles its numba cfunc on import: 77 s on a cold cache on the project
+    # machine, which `python -m sim --help` paid before. Only commands that run need it.
+    code = ("import sys\nfrom sim import __main__ as cli\n"
+            "try:\n    cli.main(['run', '--help'])\nexcept SystemExit:\n    pass\n"
+            "cli.main(['run', 'no-such-scenario.toml'])\n"
+            "print('sim.coupling' in sys.modules)\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "False"
