@@ -151,8 +151,10 @@ H_NH_FALLBACK = 45     # sticky count of contact evaluations where the gap metho
                        # (interpenetration beyond the sampled gap): Hertz + FASTSIM used there
 H_OFF_XWS = 46         # method "exact": offset of the per-contact solver workspaces (0: none)
 H_XWARM = 47           # 1: the exact solver warm-starts each contact from its last solution
+H_HID_EDGE = 48        # sticky count of evaluations whose hidden point lay on the search window's
+                       # last node (its load may be cut off there: widen hidden_window)
 FAIL_FIELDS = ("wheelset", "side", "point", "a", "b", "fn", "xi", "eta", "phi")
-HEADER = 48
+HEADER = 49
 WS_BASE = HEADER          # per wheelset: qadr, dadr, spin_dadr (-1: prescribed), omega_presc
 WS_LEN = 8
 MAX_WS = 2
@@ -318,9 +320,11 @@ def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin):
     the switch (force spikes of 0.3-0.9 MN). This searches ``hwin`` nodes on both sides of the
     nearer node for the first node of another branch in each slot, evaluates that point's
     penetration at the actual pose about its own node (:func:`_node_penetration`) and returns
-    ``(j, k, delta)`` of the deepest positive one that is not a point already shown (|yw|
+    ``(j, k, delta, edge)`` of the deepest positive one that is not a point already shown (|yw|
     differing by > 1 mm from the shown points', and not the point the other slot holds at the
-    node before ``j``), or ``(-1, -1, 0)``.
+    node before ``j``), or ``(-1, -1, 0, False)``; ``edge``: that point lies on the window's last
+    node, so one node further on it leaves the search while it may still overlap (the window is
+    then too short for this load or profile: the caller counts it, :func:`hidden_edge_hits`).
 
     The search range must reach as far as such a point can overlap, or its load vanishes at the
     range's edge: at the S1002/60E1 centre jump (the tread point leaves the table at
@@ -335,6 +339,7 @@ def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin):
     best_j = -1
     best_k = -1
     best_d = 0.0
+    best_edge = False
     for k in range(2):
         if data[s, k, F_GAP, jn] < 0.5:
             b = data[s, k, F_BRANCH, jn]
@@ -368,7 +373,8 @@ def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin):
                 best_d = dl
                 best_j = j
                 best_k = k
-    return best_j, best_k, best_d
+                best_edge = steps == hwin - 1
+    return best_j, best_k, best_d, best_edge
 
 
 @njit(cache=True, inline="always")
@@ -668,7 +674,10 @@ def kernel(qpos, qvel, qfrc, ud, warm):
             for f in range(NOUT):
                 oh[f] = 0.0
             if hwin > 0:
-                jh, kh, dh = _hidden_node(s, data, pose, y0, dy, cy, cz, roll, tab, i0, wgt, hwin)
+                jh, kh, dh, edge = _hidden_node(s, data, pose, y0, dy, cy, cz, roll, tab, i0,
+                                                wgt, hwin)
+                if edge:
+                    ud[H_HID_EDGE] += 1.0
                 if jh >= 0:
                     eh = -1
                     if cm > 0:
@@ -835,6 +844,13 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
         ud[H_XWARM] = 1.0 if exact_warm else 0.0
         off += XWS_SLOTS * xws_len(mx, my)     # zeros: no history (a cold first solve)
     return ud
+
+
+def hidden_edge_hits(ud: np.ndarray) -> int:
+    """Callback evaluations (since the last pack) whose hidden point lay on the last node of the
+    ``hidden_window`` search (:func:`_hidden_node`): 0 means the window held every hidden point
+    that carried load; more means its load may have been cut off at the window's edge."""
+    return int(ud[H_HID_EDGE])
 
 
 def fallbacks(ud: np.ndarray) -> int:

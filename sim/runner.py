@@ -295,6 +295,9 @@ def summarize(sim: Sim, ser: dict, status: str, why: str, wall: float) -> dict:
         "contact": scn.contact,
         # contact evaluations where the gap method found no patch in its sampled gap (Hertz used)
         "contact_fallbacks": coupling.fallbacks(sim.data.userdata),
+        # evaluations whose hidden contact point sat on the last node of its 2 mm search window
+        # (0: the window held every loaded hidden point; more: widen it, sim.coupling.pack)
+        "hidden_window_edge_hits": coupling.hidden_edge_hits(sim.data.userdata),
         "grid": list(scn.grid),
         "speed_kmh": scn.speed_kmh,
         "conicity": scn.conicity if scn.profiles in ("cone", "study") else None,
@@ -360,6 +363,12 @@ def run(scn: Scenario, out_dir: str | pathlib.Path | None = None, *, progress: b
         ser, status, why = simulate(sim, scn.duration_s, progress=progress, record=record)
     wall = time.perf_counter() - t0
     summary = summarize(sim, ser, status, why, wall)
+    if summary["hidden_window_edge_hits"]:
+        sys.stderr.write(f"warning: {scn.name}: {summary['hidden_window_edge_hits']} contact "
+                         "evaluations found a hidden contact point on the last node of its "
+                         "2 mm search window; its load may have been cut off there (a load or "
+                         "profile beyond what the window was sized for: widen hidden_window in "
+                         "sim.coupling.pack)\n")
     if out_dir is not None:
         write_outputs(pathlib.Path(out_dir), sim, ser, summary)
     return summary, ser

@@ -120,3 +120,20 @@ def test_wheel_load_stays_near_static_across_the_jumps_in_a_run():
     # the centre jump was crossed: some samples have the table's both points or a hidden one
     fn = ser["fn"][:, :2]
     assert np.any(ser["fn_hidden"][:, :2] > 1e3) or np.any(np.all(fn > 1e3, axis=3))
+    # and the 2 mm window held every hidden point that carried load (none on its last node)
+    assert coupling.hidden_edge_hits(sim.data.userdata) == 0
+
+
+def test_a_too_short_hidden_point_window_is_reported():
+    # the session-5 artefact: with a 0.5 mm window the tread point, which carries load to ~1.5 mm
+    # past the centre jump, was dropped at the window's edge (Q/Q0 up to 2.03, test above). The
+    # coupling must count those evaluations (summary.json: hidden_window_edge_hits) instead of
+    # cutting the load silently; the first crossing is at t = 0.085 s.
+    scn = scenario.load(SCN)
+    sim = runner.prepare(scn)
+    ud = sim.data.userdata
+    ud[coupling.H_HWIN] = int(np.ceil(5e-4 / ud[coupling.H_DY]))
+    with coupling.installed():
+        _, status, why = runner.simulate(sim, 0.15, record=False)
+    assert status == "ok", why
+    assert coupling.hidden_edge_hits(ud) > 0
