@@ -295,7 +295,7 @@ def summarize(sim: Sim, ser: dict, status: str, why: str, wall: float) -> dict:
         "contact": scn.contact,
         # contact evaluations where the gap method found no patch in its sampled gap (Hertz used)
         "contact_fallbacks": coupling.fallbacks(sim.data.userdata),
-        # evaluations whose hidden contact point sat on the last node of its 2 mm search window
+        # evaluations whose hidden contact point sat on the last node of its search window
         # (0: the window held every loaded hidden point; more: widen it, sim.coupling.pack)
         "hidden_window_edge_hits": coupling.hidden_edge_hits(sim.data.userdata),
         "grid": list(scn.grid),
@@ -364,11 +364,13 @@ def run(scn: Scenario, out_dir: str | pathlib.Path | None = None, *, progress: b
     wall = time.perf_counter() - t0
     summary = summarize(sim, ser, status, why, wall)
     if summary["hidden_window_edge_hits"]:
+        ud = sim.data.userdata
+        win_mm = 1e3 * ud[coupling.H_HWIN] * ud[coupling.H_DY]
         sys.stderr.write(f"warning: {scn.name}: {summary['hidden_window_edge_hits']} contact "
                          "evaluations found a hidden contact point on the last node of its "
-                         "2 mm search window; its load may have been cut off there (a load or "
-                         "profile beyond what the window was sized for: widen hidden_window in "
-                         "sim.coupling.pack)\n")
+                         f"{win_mm:.2g} mm search window; its load may have been cut off there "
+                         "(a load or profile beyond what the window was sized for: widen "
+                         "hidden_window in sim.coupling.pack)\n")
     if out_dir is not None:
         write_outputs(pathlib.Path(out_dir), sim, ser, summary)
     return summary, ser
