@@ -38,7 +38,8 @@
                                   #   wheelsets offset (as the reference study releases them;
                                   #   hangers start tilted)
     yaw0_rad = 0.0
-    method = "fastsim"            # "linear" | "fastsim" | "fastsim-elliptic" | "exact" | "none"
+    method = "fastsim"            # "linear" | "fastsim" | "fastsim-elliptic" | "fastsim-modified" |
+                                  #   "fastrip" | "polach" | "exact" | "exact-table" | "none"
     contact = "hertz"             # normal contact: "hertz" (table curvatures) |
                                   #   "stripes" | "equivalent-elastic" (wheelrail.nonhertz on the
                                   #   undeformed gaps, wheelrail.nonhertz.table; they give the
@@ -208,6 +209,10 @@ class Scenario:
         if self.flexibility not in FLEXIBILITIES:
             raise ValueError(f"flexibility must be one of {FLEXIBILITIES} (FASTSIM: three "
                              f"flexibilities L1, L2, L3, eq. 8, or a single one), got {self.flexibility!r}")
+        if self.flexibility != "three" and self.method not in ("fastsim", "fastsim-elliptic"):
+            raise ValueError(f"flexibility = {self.flexibility!r} applies to method 'fastsim' or "
+                             f"'fastsim-elliptic' only (the others fix their flexibilities), got "
+                             f"method {self.method!r}")
         if self.options.integrator not in INTEGRATORS:
             raise ValueError(f"integrator must be one of {INTEGRATORS}, got {self.options.integrator!r}: "
                              "MuJoCo's implicit integrators never include callback forces in their "

@@ -124,13 +124,11 @@ def slip_scale(a, b, xi, eta, phi):
 
 def methods() -> dict[str, str]:
     """Registered method names with a one-line description each: the built-in methods in the
-    order of :data:`wheelrail.kernels.CREEP_METHODS` and :data:`wheelrail.kernels.
-    LIBRARY_METHODS`, then others in registration order."""
+    order of :data:`wheelrail.kernels.CREEP_METHODS`, then others in registration order."""
     _load_builtin()
     from . import kernels
 
-    order = [n for n in [m.name for m in kernels.CREEP_METHODS]
-             + [m.name for m in kernels.LIBRARY_METHODS] if n in _METHOD_DOC]
+    order = [m.name for m in kernels.CREEP_METHODS if m.name in _METHOD_DOC]
     return {n: _METHOD_DOC[n] for n in order + [n for n in _METHOD_DOC if n not in order]}
 
 
@@ -265,5 +263,5 @@ def _load_builtin() -> None:
     from . import kernels
 
     mods = [m.module for m in kernels.CREEP_METHODS if m.module]
-    for mod in dict.fromkeys(mods + [m.module for m in kernels.LIBRARY_METHODS]):
+    for mod in dict.fromkeys(mods):
         importlib.import_module(f"{__package__}.{mod}")

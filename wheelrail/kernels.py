@@ -60,7 +60,9 @@ class CreepMethod(NamedTuple):
 
 
 #: The creep-force methods; ``fastsim`` and ``fastsim-elliptic`` share a kernel, whose argument
-#: ``bound`` (0 parabolic, 1 elliptic) selects the traction bound.
+#: ``bound`` (0 parabolic, 1 elliptic) selects the traction bound; ``fastsim-modified`` is
+#: :func:`fastsim_totals_march` with the elliptic bound, blended flexibilities and the
+#: second-order march (``bound, flex, march = 1, 2, 1``).
 CREEP_METHODS = (
     CreepMethod("none", 0, None, None),
     CreepMethod("linear", 1, linear_totals, "kalker"),
@@ -68,27 +70,12 @@ CREEP_METHODS = (
     CreepMethod("fastsim-elliptic", 3, fastsim_totals, "fastsim"),
     CreepMethod("exact", 4, exact_totals, "exact"),
     CreepMethod("exact-table", 5, exact_table_totals, "exact_table"),
+    CreepMethod("fastsim-modified", 6, fastsim_totals_march, "fastsim"),
+    CreepMethod("polach", 7, polach_totals, "polach"),
+    CreepMethod("fastrip", 8, fastrip_totals, "fastrip"),
 )
 
 
-class LibraryMethod(NamedTuple):
-    """A creep-force method of :func:`wheelrail.creep_forces` that the simulation's force
-    callback does not dispatch on yet: ``name``, totals ``kernel``, the arguments the callback
-    passes after ``(a, b, fn, xi, eta, phi, mu, G, nu)`` (``args``, as text) and the
-    registering ``module``. A callback takes one on by moving it to :data:`CREEP_METHODS` with
-    an id and adding the branch ``kernel(a, b, fn, xi, eta, phi, mu, G, nu, <args>)``."""
-
-    name: str
-    kernel: Callable
-    args: str
-    module: str
-
-
-LIBRARY_METHODS = (
-    LibraryMethod("fastsim-modified", fastsim_totals_march, "mx, my, 1, 2, 1", "fastsim"),
-    LibraryMethod("polach", polach_totals, "", "polach"),
-    LibraryMethod("fastrip", fastrip_totals, "mx, my", "fastrip"),
-)
 #: method name -> id
 METHOD_IDS = {m.name: m.id for m in CREEP_METHODS}
 #: method names, in the table's order
@@ -99,14 +86,18 @@ M_FASTSIM = METHOD_IDS["fastsim"]
 M_FASTSIM_ELLIPTIC = METHOD_IDS["fastsim-elliptic"]
 M_EXACT = METHOD_IDS["exact"]
 M_EXACT_TABLE = METHOD_IDS["exact-table"]
+M_FASTSIM_MODIFIED = METHOD_IDS["fastsim-modified"]
+M_POLACH = METHOD_IDS["polach"]
+M_FASTRIP = METHOD_IDS["fastrip"]
 
 #: The normal-contact models, name -> id: "hertz" (0, Hertz on the contact table's curvatures)
 #: or a non-Hertzian method on the tabulated undeformed gaps (:mod:`wheelrail.nonhertz.table`),
 #: which then gives the tangential forces too (its FASTSIM strips)
 CONTACT_IDS = {"hertz": 0, **_GAP_METHOD_IDS}
 
-__all__ = ["CreepMethod", "CREEP_METHODS", "LibraryMethod", "LIBRARY_METHODS", "METHOD_IDS", "METHOD_NAMES", "CONTACT_IDS", "M_NONE", "M_LINEAR",
-           "M_FASTSIM", "M_FASTSIM_ELLIPTIC", "M_EXACT", "M_EXACT_TABLE", "EXACT_TABLE_NMETA",
+__all__ = ["CreepMethod", "CREEP_METHODS", "METHOD_IDS", "METHOD_NAMES", "CONTACT_IDS", "M_NONE", "M_LINEAR",
+           "M_FASTSIM", "M_FASTSIM_ELLIPTIC", "M_EXACT", "M_EXACT_TABLE", "M_FASTSIM_MODIFIED",
+           "M_POLACH", "M_FASTRIP", "EXACT_TABLE_NMETA",
            "F_A", "F_B", "F_BRANCH", "F_DR", "F_GAMMA", "F_GAP", "F_YR", "F_YW", "F_ZR", "F_ZW",
            "GAP_ABSENT", "GAP_PRESENT", "GAP_TOUCH",
            "NFIELD", "NPOSE", "P_ROLL0", "P_Z0", "lookup", "penetration", "yaw_lead",

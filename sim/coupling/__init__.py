@@ -16,7 +16,7 @@ For every wheelset and every contact point (left/right wheel, tread/flange) the 
    ``fn_ref``) with Hunt-Crossley damping ``fn = fk (1 + chi d(delta)/dt)``, clipped at 0 (lift);
 4. computes the creepages from the wheel's material velocity at the contact point in the
    contact frame (docs/conventions.md): ``xi = v.x / V``, ``eta = v.y / V``, ``phi = w.n / V``;
-5. asks the scene's method ("linear", "fastsim", "fastsim-elliptic", "exact") for
+5. asks the scene's method (any of wheelrail.kernels.CREEP_METHODS but "none") for
    ``(fx, fy, mz)`` and adds ``J^T F`` into ``qfrc_passive``.
 
 The package's modules: :mod:`~sim.coupling.layout` (the ``mjData.userdata`` slots and blocks,

@@ -28,7 +28,8 @@ from .layout import (H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FAIL, H_FAIL_CALL, H_FAI
 from wheelrail.kernels import (EPSILON_KP, F_A, F_B, F_BRANCH, F_DR, F_GAMMA, F_GAP, F_YR,
                                F_YW, F_ZW, GAP_PRESENT, M_EXACT, M_EXACT_TABLE, M_FASTSIM,
                                M_FASTSIM_ELLIPTIC, M_LINEAR, EXACT_TABLE_NMETA, exact_table_totals,
-                               fastsim_totals_march,
+                               fastsim_totals_march, M_FASTSIM_MODIFIED, M_POLACH, M_FASTRIP,
+                               polach_totals, fastrip_totals,
                                M_NONE, NFIELD, NPOSE, P_ROLL0, P_Z0, fastsim_totals, hertz_ab,
                                linear_totals, lookup, penetration, yaw_lead)
 from wheelrail.kernels import exact_totals as _exact_totals
@@ -188,6 +189,12 @@ def creep_totals(ud, slot, warm, a, b, fn, xi, eta, phi):
     if method == M_EXACT_TABLE:
         coef, ccoef, meta = _xtab(ud)
         return exact_table_totals(coef, ccoef, meta, a, b, fn, xi, eta, phi, mu, G, nu)
+    if method == M_FASTSIM_MODIFIED:
+        return fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, 1, 2, 1)
+    if method == M_POLACH:
+        return polach_totals(a, b, fn, xi, eta, phi, mu, G, nu)
+    if method == M_FASTRIP:
+        return fastrip_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my)
     return 0.0, 0.0, 0.0
 
 

@@ -1,10 +1,11 @@
 """Creep-force choices of the simulation whose kernels the callback takes from the library:
-method "exact-table" and FASTSIM's second-order slip march ([run] march).
+methods "exact-table", "fastsim-modified", "polach", "fastrip" and FASTSIM's second-order slip
+march ([run] march).
 
 The callback evaluates the tabulated exact theory (wheelrail.exact_table) from its userdata
-block, and FASTSIM with the march the scenario names; at every logged contact of a short run its
-(fx, fy, mz) equal ``wheelrail.creep_forces`` with the same method and options at the logged
-inputs.
+block, the others' nopython kernels directly, and FASTSIM with the march the scenario names; at
+every logged contact of a short run its (fx, fy, mz) equal ``wheelrail.creep_forces`` with the
+same method and options at the logged inputs.
 """
 from __future__ import annotations
 
@@ -23,7 +24,10 @@ SC = pathlib.Path(__file__).resolve().parents[2] / "sim" / "scenarios"
 @pytest.mark.parametrize("method, march, options", [
     ("exact-table", "projection", {}),
     ("fastsim", "second-order", {"march": "second-order"}),
-    ("fastsim", "projection", {})])
+    ("fastsim", "projection", {}),
+    ("fastsim-modified", "projection", {}),
+    ("polach", "projection", {}),
+    ("fastrip", "projection", {})])
 def test_callback_forces_are_the_librarys(method, march, options):
     scn = scenario.load(SC / "study_0.40.toml").replace(method=method, march=march,
                                                         duration_s=0.5).validate()
@@ -52,3 +56,10 @@ def test_a_march_without_fastsim_is_refused():
     base = scenario.load(SC / "study_0.40.toml")
     with pytest.raises(ValueError, match=r"march = 'second-order' applies to method 'fastsim'.*got method 'linear'"):
         base.replace(method="linear", march="second-order").validate()
+
+
+@pytest.mark.parametrize("method", ["fastsim-modified", "polach", "fastrip", "exact-table"])
+def test_a_flexibility_the_method_fixes_is_refused(method):
+    base = scenario.load(SC / "study_0.40.toml")
+    with pytest.raises(ValueError, match=rf"flexibility = 'single' applies to method 'fastsim'.*got method '{method}'"):
+        base.replace(method=method, flexibility="single").validate()
