@@ -132,7 +132,14 @@ def cmd_run(a) -> int:
 
 def cmd_recompute(a) -> int:
     from . import recompute
-    path = recompute.main(pathlib.Path(a.run_dir), force=a.force)
+    kw = {}
+    if a.methods:
+        kw["methods"] = a.methods
+    if a.exact_grid:
+        kw["exact_grid"] = tuple(a.exact_grid)
+    if a.extrapolate:
+        kw["options"] = {"exact": {"extrapolate": True}}
+    path = recompute.main(pathlib.Path(a.run_dir), force=a.force, name=a.name, **kw)
     print(f"wrote {path}")
     return 0
 
@@ -304,6 +311,15 @@ def main(argv=None) -> int:
     rc.add_argument("run_dir", help="folder of a finished run (timeseries.npz, summary.json)")
     rc.add_argument("--force", action="store_true",
                     help="compare even when the run has less than one full hunting cycle")
+    rc.add_argument("--methods", nargs="+", metavar="METHOD",
+                    help="methods to compare (default: every registered method)")
+    rc.add_argument("--exact-grid", type=int, nargs=2, metavar=("MX", "MY"),
+                    help="grid of the reference exact solves (default 40 40)")
+    rc.add_argument("--extrapolate", action="store_true",
+                    help="reference extrapolated from the exact grid and twice it (Richardson)")
+    rc.add_argument("--name", default="comparison",
+                    help="stem of the files written in RUN_DIR (default comparison; figures "
+                         "for the default only)")
     rc.set_defaults(fn=cmd_recompute)
     c = sub.add_parser("critical-speed", help="time-domain critical speed (bisection on decay)")
     c.add_argument("scenario", help="scenario file (TOML); [critical_speed] gives v_lo_kmh, v_hi_kmh, tol_kmh, duration_s")

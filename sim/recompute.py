@@ -242,7 +242,7 @@ def _scene_label(summary, run_dir):
 
 def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
          exact_grid=EXACT_GRID, max_steps=150, options=None, figures=True, quiet=False,
-         force=False):
+         force=False, name="comparison"):
     """Recompute one hunting cycle of ``run_dir`` with every method; returns the path of
     ``run_dir/comparison.csv``.
 
@@ -250,9 +250,11 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
     the first full cycle, module doc); ``contact``: ``(wheelset, side, point)``, point 0, 1 or
     ``"auto"`` (module doc); ``grid``:
     FASTSIM grid (default: the run's, else 20 x 20); ``exact_grid``: the exact solver's grid;
-    ``options``: {method: dict of extra ``creep_forces`` options}; ``force``: compare the
+    ``options``: {method: dict of extra ``creep_forces`` options} (``{"exact": {"extrapolate":
+    True}}``: a reference extrapolated from ``exact_grid`` and twice it); ``force``: compare the
     whole record of a run that holds less than one full hunting cycle (module doc, step 1)
-    instead of refusing it.
+    instead of refusing it; ``name``: stem of the files written (``name.csv``, ``.json``,
+    ``.npz``; figures are drawn for the default name only).
 
     A folder without ``timeseries.npz`` whose sub-folders are runs (the output of
     ``python -m sim study --out DIR``) is compared run by run and gathered by :func:`summarize`
@@ -267,16 +269,16 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
                 try:
                     main(r, methods, cycle, contact=contact, grid=grid, exact_grid=exact_grid,
                          max_steps=max_steps, options=options, figures=figures, quiet=quiet,
-                         force=force)
+                         force=force, name=name)
                     done.append(r)
                 except NoCycleError as e:      # one short run does not stop the others
                     sys.stderr.write(f"recompute: skipped: {e}\n")
             if not done:
                 raise NoCycleError(f"{d}: no run with a full hunting cycle to compare")
-            text = summarize(done, d)
+            text = summarize(done, d, name=name)
             if not quiet:
                 print(text)
-            return d / "comparison_summary.md"
+            return d / f"{name}_summary.md"
     run_dir, ts, summary = read_run(run_dir, required=("t", "wheelset_y") + INPUTS)
     registered = wheelrail.methods()
     if methods is None:
@@ -314,7 +316,7 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
             sys.stderr.write(f"recompute: {m} failed at {f['count']} of {inp['t'].size} steps "
                              f"(left out of the errors), first: {f['first']}\n")
 
-    csv_path = run_dir / "comparison.csv"
+    csv_path = run_dir / f"{name}.csv"
     with open(csv_path, "w", newline="") as f:
         wr = csv.DictWriter(f, fieldnames=COLUMNS)
         wr.writeheader()
@@ -322,7 +324,7 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
             wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     ref = forces[reference]
     ipk = int(np.nanargmax(np.abs(ref[:, 1])))
-    np.savez_compressed(run_dir / "comparison.npz", t=inp["t"], steps=inp["steps"], point=inp["point"],
+    np.savez_compressed(run_dir / f"{name}.npz", t=inp["t"], steps=inp["steps"], point=inp["point"],
                         methods=np.array(methods), forces=np.stack([forces[m] for m in methods]),
                         **{k: inp[k] for k in INPUTS + ("mu",)})
     scale = {"fx": float(np.nanmax(np.abs(ref[:, 0]))), "fy": float(np.nanmax(np.abs(ref[:, 1])))}
@@ -333,7 +335,8 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
         "run_status": status, "run_status_reason": summary.get("status_reason"),
         "run_simulated_s": sim_s, "run_note": run_note, "forced_whole_record": bool(
             cycle is None and inp["how"].startswith("whole record")),
-        "reference": reference, "failures": failures,
+        "reference": reference, "reference_options": (options or {}).get(reference, {}),
+        "failures": failures,
         "cycle_s": list(inp["cycle"]), "cycle_how": inp["how"], "n_steps": int(inp["t"].size),
         "grids": {m: list(grids[m]) for m in methods},
         "inputs_range": {k: [float(np.min(inp[k])), float(np.max(inp[k]))] for k in INPUTS},
@@ -349,9 +352,9 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
                     "fy_N": {m: float(forces[m][ipk, 1]) for m in methods}},
         "rows": rows,
     }
-    if figures:
+    if figures and name == "comparison":
         meta["figures"] = _figures(run_dir, inp, forces, reference, grids, meta, ipk)
-    (run_dir / "comparison.json").write_text(json.dumps(meta, indent=2) + "\n")
+    (run_dir / f"{name}.json").write_text(json.dumps(meta, indent=2) + "\n")
     if not quiet:
         print(f"recompute {run_dir}: {inp['t'].size} steps of {meta['scene']} "
               f"[{inp['cycle'][0]:.3f}, {inp['cycle'][1]:.3f}] s, reference {reference}")
@@ -401,17 +404,27 @@ def _figures(run_dir, inp, forces, reference, grids, meta, ipk):
     return [f1.name, f2.name]
 
 
+def _reference_label(meta):
+    """The reference and its grid, e.g. "exact 40×40" or "exact 40×40/80×80 extrapolated"."""
+    g = meta.get("grids", {}).get(meta["reference"])
+    lab = meta["reference"] + (f" {g[0]}×{g[1]}" if g else "")
+    if g and meta.get("reference_options", {}).get("extrapolate"):
+        lab += f"/{2 * g[0]}×{2 * g[1]} extrapolated"
+    return lab
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         return [{k: (v if k == "method" else float(v)) for k, v in r.items()} for r in csv.DictReader(f)]
 
 
-def summarize(run_dirs, out_dir):
-    """One table and one figure over several compared runs (one per conicity scene).
+def summarize(run_dirs, out_dir, name="comparison"):
+    """One table and one figure over several compared runs (one per conicity scene; their
+    ``name.csv``, ``name.json``).
 
-    Writes ``out_dir/comparison_summary.md`` (Markdown: per scene and method the errors in N and
+    Writes ``out_dir/name_summary.md`` (Markdown: per scene and method the errors in N and
     relative to the reference's peak, time per call, max |phi| and the reference) and
-    ``out_dir/comparison_summary.png``; returns the Markdown text.
+    ``out_dir/name_summary.png``; returns the Markdown text.
     """
     from viz.comparison_figures import error_summary
 
@@ -420,13 +433,13 @@ def summarize(run_dirs, out_dir):
     scenes, metas = {}, {}
     for d in run_dirs:
         d = pathlib.Path(d)
-        meta = json.loads((d / "comparison.json").read_text())
-        rows = read_csv(d / "comparison.csv")
+        meta = json.loads((d / f"{name}.json").read_text())
+        rows = read_csv(d / f"{name}.csv")
         lab = meta["scene"]
         scenes[lab] = rows
         metas[lab] = meta
     order = sorted(scenes, key=lambda k: (metas[k].get("conicity") is None, metas[k].get("conicity") or 0))
-    refs = {metas[k]["reference"] for k in order}
+    refs = {_reference_label(metas[k]) for k in order}
     lines = ["| scene | max abs(φ) (1/m) | reference peak abs(Fx), abs(Fy) (kN) | method | Fx max err (N) | "
              "Fy max err (N) | Fx RMS err (N) | Fy RMS err (N) | Fy max err / peak | µs per call |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -448,9 +461,9 @@ def summarize(run_dirs, out_dir):
             "(`python -m sim recompute RUN_DIR`).\n\n" + "\n".join(lines) + "\n")
     if notes:
         text += "\n" + "\n".join(f"Note: {n}." for n in notes) + "\n"
-    (out_dir / "comparison_summary.md").write_text(text)
-    ref = next(iter(refs)) if len(refs) == 1 else REFERENCE
-    error_summary(out_dir / "comparison_summary.png", {k: scenes[k] for k in order}, reference=ref,
+    (out_dir / f"{name}_summary.md").write_text(text)
+    ref = metas[order[0]]["reference"]
+    error_summary(out_dir / f"{name}_summary.png", {k: scenes[k] for k in order}, reference=ref,
                   title="Creep-force methods against the reference on the contact conditions of one hunting cycle")
     return text
 

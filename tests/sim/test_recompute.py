@@ -102,6 +102,28 @@ def test_study_folder_and_summary(tmp_path):
         assert (tmp_path / f"study_cone_{lam}" / "comparison.csv").exists()
 
 
+def test_an_extrapolated_reference_under_its_own_name(tmp_path):
+    """name= and an extrapolated reference (the CLI's --name, --exact-grid, --extrapolate): the
+    named files hold the exact solver's forces extrapolated from 8x8 and 16x16 (not its plain
+    8x8 ones), the default files are not written, and the summary names the reference's grids."""
+    run = tmp_path / "study_cone_0.4"
+    _write_run(run, n=100)
+    out = recompute.main(tmp_path, methods=["fastsim"], exact_grid=(8, 8), max_steps=6,
+                         options={"exact": {"extrapolate": True}}, quiet=True, name="xref")
+    assert out == tmp_path / "xref_summary.md"
+    assert "exact 8×8/16×16 extrapolated" in out.read_text()
+    assert not (run / "comparison.csv").exists() and (run / "xref.csv").exists()
+    z = np.load(run / "xref.npz")
+    k = len(z["t"]) // 2
+    args = [float(z[f][k]) for f in INPUT_KEYS]
+    kw = dict(mu=0.3, method="exact", grid=(8, 8))
+    x = wheelrail.creep_forces(*args, extrapolate=True, **kw)
+    plain = wheelrail.creep_forces(*args, **kw)
+    ref = z["forces"][list(z["methods"]).index("exact"), k]
+    np.testing.assert_allclose(ref, [x.fx, x.fy, x.mz], rtol=1e-9, atol=1e-6)
+    assert abs(x.fy - plain.fy) > 10.0
+
+
 def test_bad_input(tmp_path):
     with pytest.raises(ValueError, match="timeseries.npz"):
         recompute.main(tmp_path / "nowhere")
