@@ -333,3 +333,42 @@ def test_accuracy_against_extrapolated_exact_solves():
     for name, res in acc.items():
         n, st = res["exact-table"]["all"]
         assert st[0, 0] <= 0.01 and st[0, 1] <= 0.01 and st[0, 2] <= 0.02, (name, st[0])
+
+
+@pytest.mark.validate
+def test_fy_has_a_corner_where_the_adhesion_area_collapses(solver):
+    """Why no smooth table meets 0.01 mu fn everywhere: with spin against lateral creepage the
+    exact theory's Fy rises with the creepage's magnitude, then the adhesion area collapses
+    within a few per cent of the magnitude and Fy turns down at a corner. a/b = 5, scaled
+    direction (0, 0.24, -0.97) (the table's coordinates, module doc of wheelrail.exact_table),
+    80x80 solves warm-started along the ramp: Fy's slope per unit scaled magnitude falls from
+    +1.8 to -0.6 within dr = 0.02 while the share of the patch in adhesion falls from 48 % to
+    6 %; on 40x40 the slope after the turn is only -0.25 (adhesion 17 %): the turn sharpens as
+    the grid is refined (a corner of the continuum solution, not a grid effect). A spline with
+    continuous first derivatives rounds such a corner off by an error proportional to its node
+    spacing (docs/validation/exact_table.md, "Accuracy")."""
+    ab, d = 5.0, np.array([0.0, 0.24, -0.97])
+    d /= np.linalg.norm(d)
+    lc = creepage_coefficients(ab, NU)
+    cp = math.hypot(lc.c23, lc.c33)
+    sab, fn, mu = 5e-3, 60e3, 0.3
+    a, b = sab * math.sqrt(ab), sab / math.sqrt(ab)
+    k = solver.G * a * b / (3 * mu * fn)
+
+    def ramp(m, rs):
+        out, res = [], None
+        for r in rs:
+            res = solver.solve_hertz(a, b, fn, r * d[0] / (lc.c11 * k), r * d[1] / (lc.c22 * k),
+                                     r * d[2] / (cp * k * sab), mu=mu, grid=(m, m), init=res,
+                                     maxit=5000)
+            out.append((res.fy / (mu * fn), float(np.mean(res.adhesion[res.pn > 0]))))
+        return np.array(out)
+
+    rs = (0.365, 0.370, 0.390, 0.395)
+    f80 = ramp(80, rs)
+    left, right = (f80[1, 0] - f80[0, 0]) / 0.005, (f80[3, 0] - f80[2, 0]) / 0.005
+    assert left > 1.5 and right < -0.3, (left, right)
+    assert f80[1, 1] > 0.4 and f80[2, 1] < 0.1, f80[:, 1]
+    f40 = ramp(40, rs)
+    right40 = (f40[3, 0] - f40[2, 0]) / 0.005
+    assert right < right40, (right, right40)
