@@ -153,16 +153,21 @@ def errors(cases, forces, ref):
     return np.abs(forces - ref) / sc
 
 
+#: the aim per component (Fx, Fy in mu fn; Mz in mu fn sqrt(ab)): a case above any one misses
+BOUNDS = np.array([0.01, 0.01, 0.02])
+
+
 def by_family(cases, err):
-    """{family: (max, mean, p95) of the largest of the three component errors... per
-    component}: family -> array (3 stats, 3 components), plus 'all'."""
+    """family -> (cases, array (3 stats max / mean / p95, 3 components), cases above
+    :data:`BOUNDS`), for each family and 'all'."""
     fam = np.array([family(c[3], c[4], c[5]) or "" for c in cases])
     out = {}
     for f in FAMILIES + ("all",):
         m = fam != "" if f == "all" else fam == f
         if m.any():
             e = err[m]
-            out[f] = (int(m.sum()), np.stack([e.max(0), e.mean(0), np.percentile(e, 95, axis=0)]))
+            out[f] = (int(m.sum()), np.stack([e.max(0), e.mean(0), np.percentile(e, 95, axis=0)]),
+                      int(np.any(e > BOUNDS, axis=1).sum()))
     return out
 
 
@@ -186,14 +191,14 @@ def accuracy_markdown(acc) -> list[str]:
     out = []
     for name, res in acc.items():
         out += [f"{name}:\n", "| family | cases | method | Fx max / mean / p95 | Fy max / mean / p95 "
-                "| Mz max / mean / p95 |", "|---|---:|---|---:|---:|---:|"]
+                "| Mz max / mean / p95 | misses |", "|---|---:|---|---:|---:|---:|---:|"]
         for f in FAMILIES + ("all",):
             for m, fams in res.items():
                 if f in fams:
-                    n, st = fams[f]
+                    n, st, miss = fams[f]
                     out.append(f"| {f} | {n} | {m} | " + " | ".join(
                         f"{st[0, k]:.4f} / {st[1, k]:.4f} / {st[2, k]:.4f}" for k in range(3))
-                        + " |")
+                        + f" | {miss} |")
         out.append("")
     return out
 
@@ -206,11 +211,14 @@ def run() -> str:
            "| kernel | µs per contact | relative to FASTSIM 20×20 |", "|---|---:|---:|",
            f"| exact_table_totals | {t_tab:.3f} | {t_tab / t_fs:.2f} |",
            f"| fastsim_totals 20×20 | {t_fs:.3f} | 1.00 |", "",
-           "Accuracy against the exact solver extrapolated from 20×20 and 40×40; errors in μ·fn",
-           "(Fx, Fy) and μ·fn·√(ab) (Mz), max / mean / 95th percentile (bench/bench_exact_table.py",
-           "module doc for the case sets and families):\n"]
+           "Accuracy against the exact solver extrapolated from two grids; errors in μ·fn (Fx, Fy)",
+           "and μ·fn·√(ab) (Mz), max / mean / 95th percentile (bench/bench_exact_table.py module",
+           "doc for the case sets and families); a case misses when |ΔFx| or |ΔFy| > 0.01 or",
+           "|ΔMz| > 0.02:\n"]
     t0 = time.perf_counter()
-    out += accuracy_markdown(accuracy())
+    for mesh in (20, 40):
+        out.append(f"**Reference: extrapolated from {mesh}×{mesh} and {2 * mesh}×{2 * mesh}**\n")
+        out += accuracy_markdown(accuracy(mesh=mesh))
     out.append(f"(accuracy study {time.perf_counter() - t0:.0f} s)")
     return "\n".join(out) + "\n"
 

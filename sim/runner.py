@@ -292,6 +292,8 @@ def summarize(sim: Sim, ser: dict, status: str, why: str, wall: float) -> dict:
         # (0: the window held every loaded hidden point; more: widen it, sim.coupling.pack)
         "hidden_window_edge_hits": coupling.hidden_edge_hits(sim.data.userdata),
         "grid": list(scn.grid),
+        "flexibility": scn.flexibility,
+        "march": scn.march,
         "speed_kmh": scn.speed_kmh,
         "conicity": scn.conicity if scn.profiles in ("cone", "study") else None,
         "mu": scn.mu,

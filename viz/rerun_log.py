@@ -328,6 +328,10 @@ def write_recording(path, timeseries: Mapping, *, patches=None, log_every: int =
     return path
 
 
+#: creep-force methods whose results carry traction maps (px, py, adhesion)
+MAP_METHODS = ("fastsim", "fastsim-elliptic", "fastsim-modified", "exact")
+
+
 def compute_patches(timeseries: Mapping, *, contacts=None, every: int = 10, method="fastsim",
                     grid=(20, 20), mu=None, **options) -> dict:
     """Traction maps recomputed from the recorded contact inputs, every ``every`` samples.
@@ -338,7 +342,7 @@ def compute_patches(timeseries: Mapping, *, contacts=None, every: int = 10, meth
     the ``<field>_hidden`` arrays, when the timeseries has its ``a, b, xi, eta, phi``); ``mu``
     defaults to the recorded ``timeseries["mu"]`` (the hidden point takes its wheel's tread
     slot's, or ``mu_hidden`` if recorded). Steps without load (fn <= 0 or NaN) are skipped.
-    ``method`` must give a traction map ("fastsim", "fastsim-elliptic", "exact").
+    ``method`` must give a traction map (:data:`MAP_METHODS`).
     """
     import wheelrail
 
@@ -382,10 +386,10 @@ def write_run_recording(run_dir, *, path=None, log_every: int = 1, patch_every: 
     """``run_dir/recording.rrd`` (or ``path``) from a finished run's ``timeseries.npz``.
 
     Patches of every loaded contact (both slots and the hidden point) are recomputed every ``patch_every`` samples
-    (``None`` or 0: no patches) with the run's own method and grid from ``summary.json``
-    (``patch_method``/``patch_grid`` override; a method without traction maps, e.g.
-    ``"linear"``, falls back to ``"fastsim"``), so the map shown is the one behind the
-    force the simulation applied at that step. Returns the path written.
+    (``None`` or 0: no patches) with the run's own method, grid, flexibility and march from
+    ``summary.json`` (``patch_method``/``patch_grid`` override), so the map shown is the one
+    behind the force the simulation applied at that step; a method without traction maps
+    (``"linear"``, ``"polach"``, ``"fastrip"``, ``"exact-table"``) falls back to ``"fastsim"``'s. Returns the path written.
     """
     from .run_folder import read_run
 
@@ -393,12 +397,15 @@ def write_run_recording(run_dir, *, path=None, log_every: int = 1, patch_every: 
     patches = None
     if patch_every:
         m = patch_method or summary.get("method") or "fastsim"
-        if m not in ("fastsim", "fastsim-elliptic", "exact"):
+        if m not in MAP_METHODS:
             m = "fastsim"
         g = tuple(patch_grid or summary.get("grid") or (20, 20))
         opt = {}
-        if m.startswith("fastsim") and summary.get("flexibility"):
-            opt["flexibility"] = summary["flexibility"]
+        if m in ("fastsim", "fastsim-elliptic"):
+            if summary.get("flexibility"):
+                opt["flexibility"] = summary["flexibility"]
+            if summary.get("march") not in (None, "projection"):
+                opt["march"] = summary["march"]
         patches = compute_patches(ts, every=int(patch_every), method=m, grid=g, **opt)
     return write_recording(path or run_dir / "recording.rrd", ts, patches=patches,
                            log_every=log_every)

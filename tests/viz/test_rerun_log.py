@@ -168,15 +168,18 @@ def test_bad_arguments(tmp_path):
         rerun_log.write_recording(tmp_path / "x.rrd", ts, patches={(1, 1, 0): {99: None, 7: 1}})
 
 
-def test_recording_of_a_short_run(tmp_path):
+@pytest.mark.parametrize("method, march", [("fastsim", "projection"),
+                                           ("fastsim", "second-order"),
+                                           ("fastsim-modified", "projection")])
+def test_recording_of_a_short_run(tmp_path, method, march):
     """A real 0.1 s run of the study's conicity-0.4 scene: the recording has the vehicle's bodies,
     the four tread contacts and their patches, and the adhesion map logged for a step is that
-    of FASTSIM at the step's recorded inputs, whose totals are the forces the simulation applied
-    (the run's fy, to rounding)."""
+    of the run's method (and march) at the step's recorded inputs, whose totals are the forces
+    the simulation applied (the run's fy, to rounding)."""
     from sim import runner, scenario
 
     toml = pathlib.Path(__file__).resolve().parents[2] / "sim" / "scenarios" / "study_cone_0.40.toml"
-    scn = scenario.load(toml).replace(duration_s=0.1).validate()
+    scn = scenario.load(toml).replace(duration_s=0.1, method=method, march=march).validate()
     run = tmp_path / "run"
     summary, _ = runner.run(scn, run)
     assert summary["status"] == "ok"
@@ -196,14 +199,23 @@ def test_recording_of_a_short_run(tmp_path):
         assert len(rec[f"/patches/{c}_tread/adhesion"]["Points2D:positions"]) == len(range(0, n, 5))
     k = 10
     args = [float(z[f][k, 1, 1, 0]) for f in ("a", "b", "fn", "xi", "eta", "phi")]
+    opt = {"march": march} if march != "projection" else {}
     r = wheelrail.creep_forces(*args, mu=float(z["mu"][k, 1, 1, 0]), method=summary["method"],
-                               grid=tuple(summary["grid"]))
+                               grid=tuple(summary["grid"]), **opt)
     assert r.fy == pytest.approx(float(z["fy"][k, 1, 1, 0]), rel=1e-9, abs=1e-6)
     rows = rec["/patches/rear_right_tread/adhesion"]
     i = [abs(row[0] - z["t"][k]) < 1e-9 for row in rows["Points2D:positions"]].index(True)
     col = np.array(rows["Points2D:colors"][i][1], dtype=np.uint32)
     green = (col >> 16 & 0xFF) == rerun_log.ADHESION_RGB[1]
     np.testing.assert_array_equal(green, r.adhesion.ravel()[r.pn.ravel() > 0])
+    # the traction arrows are (px, -py) of that map, to one scale (float32 in the recording)
+    rows = rec["/patches/rear_right_tread/traction"]["Arrows2D:vectors"]
+    i = [abs(row[0] - z["t"][k]) < 1e-9 for row in rows].index(True)
+    vec = np.array(rows[i][1], float)
+    ld = r.pn.ravel() > 0
+    ref = np.stack([r.px.ravel()[ld], -r.py.ravel()[ld]], axis=1)
+    c = float((vec * ref).sum() / (ref * ref).sum())
+    np.testing.assert_allclose(vec, c * ref, rtol=0, atol=1e-5 * np.abs(vec).max())
 
 
 def _name(w, s, p):
