@@ -14,7 +14,9 @@ Accuracy, two case sets, reference = the exact solver extrapolated from 20×20 a
   0.05-20, creepage direction uniform on the sphere of scaled creepages, compressed magnitude
   t = r/(1+r) uniform in 0.01-0.99, steel, μ = 0.3, fn = 60 kN, √(ab) = 6 mm.
 Families: longitudinal (ξ only), lateral (η only), spin (φ ≠ 0, ξ = 0: pure spin and spin with
-lateral creepage), combined (ξ ≠ 0 with η or φ); the zero-creepage cases are in none.
+lateral creepage), combined (ξ ≠ 0 with η or φ); the zero-creepage cases are in none. Both case
+sets against the 20/40 and the 40/80 extrapolations, and the held-out cases at a/b < 0.35, where
+the 20/40 extrapolation is not converged, against the 80/160 one (:func:`elongated_check`).
 """
 from __future__ import annotations
 
@@ -187,6 +189,24 @@ def accuracy(progress=None, mesh=20):
     return out
 
 
+#: a/b below which the held-out cases are also checked against 80/160 extrapolations
+AB_ELONGATED = 0.35
+
+
+def elongated_check(progress=None):
+    """The held-out cases at a/b < :data:`AB_ELONGATED`, where the 20/40 extrapolation is not yet
+    converged: errors of exact-table and of the 20/40 and 40/80 extrapolations against the 80/160
+    one, {name: (cases, stats (3, 3), misses)} as :func:`by_family`'s 'all'."""
+    cs = [c for c in held_out_cases() if c[0] / c[1] < AB_ELONGATED]
+    ref = reference(cs, progress, 80)
+    out = {}
+    for name, f in (("exact-table", method_forces(cs, "exact-table")),
+                    ("exact 20/40", reference(cs, None, 20)),
+                    ("exact 40/80", reference(cs, None, 40))):
+        out[name] = by_family(cs, errors(cs, f, ref))["all"]
+    return out
+
+
 def accuracy_markdown(acc) -> list[str]:
     out = []
     for name, res in acc.items():
@@ -219,6 +239,13 @@ def run() -> str:
     for mesh in (20, 40):
         out.append(f"**Reference: extrapolated from {mesh}×{mesh} and {2 * mesh}×{2 * mesh}**\n")
         out += accuracy_markdown(accuracy(mesh=mesh))
+    out += [f"**Held-out cases at a/b < {AB_ELONGATED} against the extrapolation from 80×80 and "
+            "160×160**\n", "| against 80/160 | cases | Fx max / mean / p95 | Fy max / mean / p95 | "
+            "Mz max / mean / p95 | misses |", "|---|---:|---:|---:|---:|---:|"]
+    for name, (n, st, miss) in elongated_check().items():
+        out.append(f"| {name} | {n} | " + " | ".join(
+            f"{st[0, k]:.4f} / {st[1, k]:.4f} / {st[2, k]:.4f}" for k in range(3)) + f" | {miss} |")
+    out.append("")
     out.append(f"(accuracy study {time.perf_counter() - t0:.0f} s)")
     return "\n".join(out) + "\n"
 

@@ -318,8 +318,8 @@ def main(argv=None) -> int:
     rc.add_argument("--extrapolate", action="store_true",
                     help="reference extrapolated from the exact grid and twice it (Richardson)")
     rc.add_argument("--name", default="comparison",
-                    help="stem of the files written in RUN_DIR (default comparison; figures "
-                         "for the default only)")
+                    help="stem of the files written in RUN_DIR (default comparison; the "
+                         "per-run figures for the default only)")
     rc.set_defaults(fn=cmd_recompute)
     c = sub.add_parser("critical-speed", help="time-domain critical speed (bisection on decay)")
     c.add_argument("scenario", help="scenario file (TOML); [critical_speed] gives v_lo_kmh, v_hi_kmh, tol_kmh, duration_s")

@@ -42,10 +42,12 @@ fy_max_err_N, fx_rms_err_N, fy_rms_err_N, us_per_call``, errors against the refe
 ``comparison.json`` (cycle, reference, grids, inputs range, relative errors, peak instant),
 ``comparison.npz`` (times, inputs, forces of every method), ``comparison_forces.png``
 (Figs. 9-11 analogue) and ``comparison_patch.png`` (Fig. 12 analogue: FASTSIM and the
-reference side by side at the instant of the reference's peak |Fy|).
+reference side by side at the instant of the reference's peak |Fy|). The run's own method is
+recomputed with the run's FASTSIM flexibility and march (``summary.json``). ``name`` other than
+``"comparison"`` writes ``<name>.csv``, ``.json``, ``.npz`` and no per-run figures.
 
 :func:`summarize` gathers several run directories (one per conicity scene) into
-``comparison_summary.md`` and ``comparison_summary.png``.
+``<name>_summary.md`` and ``<name>_summary.png``.
 """
 from __future__ import annotations
 
@@ -244,7 +246,7 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
          exact_grid=EXACT_GRID, max_steps=150, options=None, figures=True, quiet=False,
          force=False, name="comparison"):
     """Recompute one hunting cycle of ``run_dir`` with every method; returns the path of
-    ``run_dir/comparison.csv``.
+    ``run_dir/<name>.csv``.
 
     ``methods``: method names (default: all registered); ``cycle``: ``(t0, t1)`` in s (default:
     the first full cycle, module doc); ``contact``: ``(wheelset, side, point)``, point 0, 1 or
@@ -254,12 +256,22 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
     True}}``: a reference extrapolated from ``exact_grid`` and twice it); ``force``: compare the
     whole record of a run that holds less than one full hunting cycle (module doc, step 1)
     instead of refusing it; ``name``: stem of the files written (``name.csv``, ``.json``,
-    ``.npz``; figures are drawn for the default name only).
+    ``.npz``; the per-run figures are drawn for the default name only, the folder's summary
+    figure ``name_summary.png`` for any).
 
     A folder without ``timeseries.npz`` whose sub-folders are runs (the output of
     ``python -m sim study --out DIR``) is compared run by run and gathered by :func:`summarize`
-    into ``DIR/comparison_summary.md``, whose path is then returned.
+    into ``DIR/<name>_summary.md``, whose path is then returned.
     """
+    from wheelrail import check_grid
+
+    from .scenario import check_name
+    exact_grid = check_grid(exact_grid, 2, 256)
+    try:
+        check_name(name)
+    except ValueError:
+        raise ValueError(f"name must be a plain file name (letters, digits, '._=+-', no '/' or "
+                         f"'..'), got {name!r}") from None
     d = pathlib.Path(run_dir)
     if d.is_dir() and not (d / "timeseries.npz").exists():
         runs = sorted(p.parent for p in d.glob("*/timeseries.npz"))
@@ -291,6 +303,7 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
     g = tuple(grid) if grid is not None else tuple(summary.get("grid") or DEFAULT_GRID)
     grids = {m: g for m in methods}
     grids[REFERENCE] = tuple(exact_grid)
+    options = _run_options(summary, options)
     status = summary.get("status")
     t_rec = np.asarray(ts["t"], float)
     sim_s = float(np.nanmax(t_rec)) if t_rec.size else 0.0
@@ -335,7 +348,8 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
         "run_status": status, "run_status_reason": summary.get("status_reason"),
         "run_simulated_s": sim_s, "run_note": run_note, "forced_whole_record": bool(
             cycle is None and inp["how"].startswith("whole record")),
-        "reference": reference, "reference_options": (options or {}).get(reference, {}),
+        "reference": reference, "reference_options": options.get(reference, {}),
+        "options": options,
         "failures": failures,
         "cycle_s": list(inp["cycle"]), "cycle_how": inp["how"], "n_steps": int(inp["t"].size),
         "grids": {m: list(grids[m]) for m in methods},
@@ -353,7 +367,7 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
         "rows": rows,
     }
     if figures and name == "comparison":
-        meta["figures"] = _figures(run_dir, inp, forces, reference, grids, meta, ipk)
+        meta["figures"] = _figures(run_dir, inp, forces, reference, grids, meta, ipk, options)
     (run_dir / f"{name}.json").write_text(json.dumps(meta, indent=2) + "\n")
     if not quiet:
         print(f"recompute {run_dir}: {inp['t'].size} steps of {meta['scene']} "
@@ -365,7 +379,19 @@ def main(run_dir, methods=None, cycle=None, *, contact=CONTACT, grid=None,
     return csv_path
 
 
-def _figures(run_dir, inp, forces, reference, grids, meta, ipk):
+def _run_options(summary, options):
+    """``options`` with the run's own FASTSIM settings (flexibility, march from summary.json)
+    added for the run's method, so that its row is the force the simulation applied."""
+    out = {m: dict(o) for m, o in (options or {}).items()}
+    m = summary.get("method")
+    if m in ("fastsim", "fastsim-elliptic"):
+        run = {k: summary[k] for k, dflt in (("flexibility", "three"), ("march", "projection"))
+               if summary.get(k) not in (None, dflt)}
+        out[m] = {**run, **out.get(m, {})}
+    return {m: o for m, o in out.items() if o}
+
+
+def _figures(run_dir, inp, forces, reference, grids, meta, ipk, options):
     from viz.comparison_figures import force_curves, patch_comparison
 
     w, s, p = meta["contact"]
@@ -390,13 +416,13 @@ def _figures(run_dir, inp, forces, reference, grids, meta, ipk):
                       inputs={k: inp[k] for k in ("xi", "eta", "phi", "fn")}, reference=reference,
                       spans=spans if tuple(meta["contact"][2:]) == ("auto",) else None,
                       title=f"Tangential forces of the {where}, {meta['scene']}{sp}, one hunting "
-                            f"cycle; reference {reference}")
+                            f"cycle; reference {_reference_label(meta)}")
     args = [float(inp[k][ipk]) for k in INPUTS]
     maps = {}
     for m in ("fastsim", reference):
         if m in forces and m not in maps and np.isfinite(forces[m][ipk, 1]):
             maps[m] = wheelrail.creep_forces(*args, mu=float(inp["mu"][ipk]), method=m,
-                                             grid=grids[m], **_elastic(inp))
+                                             grid=grids[m], **_elastic(inp), **options.get(m, {}))
     f2 = patch_comparison(run_dir / "comparison_patch.png", maps,
                           title=(f"{where}, {meta['scene']}, t = {inp['t'][ipk]:.3f} s (peak |Fy|): "
                                  f"ξ = {args[3]:.2e}, η = {args[4]:.2e}, φ = {args[5]:.3f} 1/m, "

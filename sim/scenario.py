@@ -46,7 +46,7 @@
                                   #   tangential forces too: method must be "fastsim" or "none";
                                   #   needs profiles = "study" with conicity 0.18 or 0.4)
     grid = [20, 20]               # FASTSIM/exact discretisation (mx, my)
-    flexibility = "three"         # FASTSIM: "three" (eq. 8) | "single"
+    flexibility = "three"         # FASTSIM with contact "hertz": "three" (eq. 8) | "single"
     march = "projection"          # FASTSIM's slip march: "projection" (Kalker) | "second-order"
     mu = 0.3
     duration_s = 10.0
@@ -209,10 +209,12 @@ class Scenario:
         if self.flexibility not in FLEXIBILITIES:
             raise ValueError(f"flexibility must be one of {FLEXIBILITIES} (FASTSIM: three "
                              f"flexibilities L1, L2, L3, eq. 8, or a single one), got {self.flexibility!r}")
-        if self.flexibility != "three" and self.method not in ("fastsim", "fastsim-elliptic"):
+        if self.flexibility != "three" and (self.method not in ("fastsim", "fastsim-elliptic")
+                                            or self.contact != "hertz"):
             raise ValueError(f"flexibility = {self.flexibility!r} applies to method 'fastsim' or "
-                             f"'fastsim-elliptic' only (the others fix their flexibilities), got "
-                             f"method {self.method!r}")
+                             f"'fastsim-elliptic' with contact 'hertz' only (the other methods and "
+                             f"the gap methods' strips fix their flexibilities), got method "
+                             f"{self.method!r}, contact {self.contact!r}")
         if self.options.integrator not in INTEGRATORS:
             raise ValueError(f"integrator must be one of {INTEGRATORS}, got {self.options.integrator!r}: "
                              "MuJoCo's implicit integrators never include callback forces in their "

@@ -396,6 +396,9 @@ def write_run_recording(run_dir, *, path=None, log_every: int = 1, patch_every: 
     run_dir, ts, summary = read_run(run_dir)
     patches = None
     if patch_every:
+        if patch_method is not None and patch_method not in MAP_METHODS:
+            raise ValueError(f"patch_method must give traction maps, one of {MAP_METHODS}, got "
+                             f"{patch_method!r}")
         m = patch_method or summary.get("method") or "fastsim"
         if m not in MAP_METHODS:
             m = "fastsim"

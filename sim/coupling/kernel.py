@@ -195,7 +195,9 @@ def creep_totals(ud, slot, warm, a, b, fn, xi, eta, phi):
         return polach_totals(a, b, fn, xi, eta, phi, mu, G, nu)
     if method == M_FASTRIP:
         return fastrip_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my)
-    return 0.0, 0.0, 0.0
+    if method == M_NONE:
+        return 0.0, 0.0, 0.0
+    return math.nan, math.nan, math.nan          # an id without a branch: the run stops
 
 
 @njit(cache=True, inline="always")

@@ -96,7 +96,10 @@ def test_shipped_table_grid(tab):
     """The shipped table: nu = 0.28, a/b 0.05-20, all node values finite, no solve above its
     tolerance."""
     assert tab.nu == NU and tab.ab_range == pytest.approx((0.05, 20.0))
-    assert tab.shape == (25, 15, 17, 33)
+    assert tab.shape == (25, 29, 17, 49)
+    g = B.DEFAULT_GRID                  # the shipped table is the defaults' build
+    assert (g["nt"], g["nth"], g["nbe"], g["nab"]) == (29, 17, 49, 25)
+    assert list(tab.mesh) == list(B.node_meshes(tab.ab, g["mesh"], g["fine_below"], g["fine_mesh"]))
     assert tab.info["missed"] == 0
 
 
@@ -118,7 +121,7 @@ def test_table_nodes_recomputed_with_the_solver(tab, solver):
         ab = float(tab.ab[iab])
         a, b, xi, eta, phi = creepages(tab, ab, d, t / (1 - t), sab=B.SQRT_AB, fn=B.FN,
                                        mu=B.MU)
-        r = solver.solve_hertz(a, b, B.FN, xi, eta, phi, mu=B.MU, grid=(tab.mesh, tab.mesh),
+        r = solver.solve_hertz(a, b, B.FN, xi, eta, phi, mu=B.MU, grid=(int(tab.mesh[iab]),) * 2,
                                extrapolate=True, maxit=5000, ftol=B.FTOL)
         f = norm((r.fx, r.fy, r.mz), a, b, B.FN, B.MU)
         worst = max(worst, np.abs(f - t * tab.Q[iab, it, ith, ibe]).max())
@@ -126,6 +129,21 @@ def test_table_nodes_recomputed_with_the_solver(tab, solver):
         worst_spline = max(worst_spline, np.abs(ft - t * tab.Q[iab, it, ith, ibe]).max())
     assert worst < 3e-5
     assert worst_spline < 1e-5
+
+
+def test_build_solves_the_elongated_nodes_on_the_fine_mesh():
+    """A small build: the nodes at a/b below ``fine_below`` hold the ramps of ``fine_mesh``
+    (their n/2n extrapolation), the others those of ``mesh``, and the table records which."""
+    kw = dict(nt=4, nth=3, nbe=5)
+    arr = B.build(NU, nab=4, ab_range=(0.1, 2.0), mesh=6, fine_below=0.3, fine_mesh=8,
+                  progress=None, **kw)
+    assert list(arr["mesh"]) == [8, 8, 6, 6]
+    assert list(ExactTable(arr).mesh) == [8, 8, 6, 6]
+    for iab, m in ((0, 8), (3, 6)):
+        q = B.ab_nodes(float(arr["ab"][iab]), NU, mesh=m, **kw)["Q"].astype(np.float32)
+        np.testing.assert_array_equal(arr["Q"][iab], q)
+    other = B.ab_nodes(float(arr["ab"][0]), NU, mesh=6, **kw)["Q"].astype(np.float32)
+    assert np.abs(arr["Q"][0] - other).max() > 1e-4
 
 
 def test_similarity_size_load_friction_modulus(tab, solver):
@@ -316,23 +334,57 @@ def test_spline_pieces():
     np.testing.assert_allclose(T, spline.direction(th[:, None], be[None, :]), atol=1e-12)
 
 
+#: the table's accuracy aim: |dFx|, |dFy| <= 0.01 mu fn, |dMz| <= 0.02 mu fn sqrt(ab)
+AIM = np.array([0.01, 0.01, 0.02])
+
+
+def _misses(BT, cases, mesh):
+    """Cases (of those with creepage) where exact-table misses :data:`AIM` against the exact
+    solver extrapolated from mesh and 2 mesh elements."""
+    err = BT.errors(cases, BT.method_forces(cases, "exact-table"), BT.reference(cases, None, mesh))
+    fam = np.array([BT.family(c[3], c[4], c[5]) is not None for c in cases])
+    return int(np.any(err[fam] > AIM, axis=1).sum())
+
+
 @pytest.mark.validate
-@pytest.mark.xfail(strict=True, reason=(
-    "not met by the shipped table: |dFy| up to 0.034 mu fn and |dMz| up to 0.025 mu fn sqrt(ab) "
-    "on 18 of the 3220 cases (a/b 2-5 with spin against lateral creepage, where Fy peaks within "
-    "one interval of the 15 t nodes; docs/validation/exact_table.md): the t grid needs refining"))
-def test_accuracy_against_extrapolated_exact_solves():
-    """Every case of CONTACT's 3220-case test table and of a held-out random set (a/b
-    0.05-20, all directions and magnitudes; bench/bench_exact_table.py): |dFx|, |dFy| <= 0.01
-    mu fn and |dMz| <= 0.02 mu fn sqrt(ab) against the exact solver extrapolated from 20x20
-    and 40x40."""
+def test_accuracy_on_contacts_test_table():
+    """The aim on every case with creepage of CONTACT's 3220-case test table (a/b 0.2-5)
+    against the exact solver extrapolated from 20x20 and 40x40 (bench/bench_exact_table.py)."""
     from bench import bench_exact_table as BT
 
-    acc = BT.accuracy()
-    assert "CONTACT test table (3220)" in acc
-    for name, res in acc.items():
-        n, st = res["exact-table"]["all"]
-        assert st[0, 0] <= 0.01 and st[0, 1] <= 0.01 and st[0, 2] <= 0.02, (name, st[0])
+    if not (BT.REPO.parent / "shared" / "contact-examples" / "test_table_mx11.ref_fx").exists():
+        pytest.skip("../shared/contact-examples/test_table_mx11.ref_fx absent: CONTACT's test "
+                    "table defines the cases")
+    assert _misses(BT, BT.contact_table_cases(), 20) == 0
+
+
+@pytest.mark.validate
+def test_accuracy_on_held_out_cases():
+    """The aim on every held-out random case at a/b >= 0.35 against the 20/40 and the 40/80
+    extrapolations (bench/bench_exact_table.py held_out_cases; below 0.35: the next test)."""
+    from bench import bench_exact_table as BT
+
+    held = [c for c in BT.held_out_cases() if c[0] / c[1] >= BT.AB_ELONGATED]
+    assert len(held) > 200
+    assert _misses(BT, held, 20) == 0 and _misses(BT, held, 40) == 0
+
+
+@pytest.mark.validate
+@pytest.mark.xfail(strict=True, reason=(
+    "not met by the shipped table at a/b < 0.35: 13 of the 134 held-out cases miss against the "
+    "80/160 extrapolation (Fx up to 0.019, Fy up to 0.022 mu fn), the error of its nodes' 20/40 "
+    "extrapolation there (up to 0.044 against 80/160; docs/validation/exact_table.md): those "
+    "nodes need 40/80 solves (build --fine-below 0.5 --fine-mesh 40)"))
+def test_accuracy_at_extreme_elongation():
+    """The same aim on the held-out cases at a/b < 0.35 against the exact solver extrapolated
+    from 80x80 and 160x160 (the 20/40 extrapolation is not converged there; the 40/80 one is
+    within the aim of 80/160 on all but one of them: bench/bench_exact_table.py
+    elongated_check)."""
+    from bench import bench_exact_table as BT
+
+    held = [c for c in BT.held_out_cases() if c[0] / c[1] < BT.AB_ELONGATED]
+    assert len(held) > 100
+    assert _misses(BT, held, 80) == 0
 
 
 @pytest.mark.validate
@@ -343,8 +395,8 @@ def test_fy_has_a_corner_where_the_adhesion_area_collapses(solver):
     direction (0, 0.24, -0.97) (the table's coordinates, module doc of wheelrail.exact_table),
     80x80 solves warm-started along the ramp: Fy's slope per unit scaled magnitude falls from
     +1.8 to -0.6 within dr = 0.02 while the share of the patch in adhesion falls from 48 % to
-    6 %; on 40x40 the slope after the turn is only -0.25 (adhesion 17 %): the turn sharpens as
-    the grid is refined (a corner of the continuum solution, not a grid effect). A spline with
+    6 %; on 40x40 the slope after the turn is only -0.25 (adhesion 17 %): the turn sharpens from
+    40x40 to 80x80, as a corner of the continuum solution would. A spline with
     continuous first derivatives rounds such a corner off by an error proportional to its node
     spacing (docs/validation/exact_table.md, "Accuracy")."""
     ab, d = 5.0, np.array([0.0, 0.24, -0.97])

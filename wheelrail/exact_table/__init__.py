@@ -66,7 +66,12 @@ class ExactTable:
         self.ab = np.asarray(arrays["ab"], dtype=float)
         self.Q = np.asarray(arrays["Q"], dtype=float)
         self.C = np.asarray(arrays["C"], dtype=float)
-        self.mesh = int(arrays["mesh"])
+        mesh = np.asarray(arrays["mesh"], dtype=int)
+        if mesh.shape not in ((), self.ab.shape):
+            raise ValueError(f"table {source!r}: mesh must be one grid or one per a/b node "
+                             f"({self.ab.size}), got shape {mesh.shape}")
+        #: coarse grid n of the n/2n extrapolated solves behind each a/b node's values
+        self.mesh = np.broadcast_to(mesh, self.ab.shape).copy()
         self.info = {k: arrays[k].item() for k in ("missed", "solves", "seconds") if k in arrays}
         nab, nt, nth, nbe, _ = self.Q.shape
         if self.ab.shape != (nab,) or self.C.shape != (nab, 4) or not np.isfinite(self.Q).all():

@@ -23,6 +23,10 @@ def main(argv=None) -> int:
     b.add_argument("--nbe", type=int, default=g["nbe"], help="beta nodes in [-pi/2, pi/2] (odd)")
     b.add_argument("--mesh", type=int, default=g["mesh"],
                    help="coarse grid n of the n/2n extrapolated exact solves")
+    b.add_argument("--fine-below", type=float, default=g["fine_below"],
+                   help="a/b below which the nodes use --fine-mesh")
+    b.add_argument("--fine-mesh", type=int, default=g["fine_mesh"],
+                   help="coarse grid n of the solves of the nodes below --fine-below")
     b.add_argument("--scheduler", default=None,
                    help="address of a Dask scheduler (default: run in this process)")
     i = sub.add_parser("info", help="grid and build record of a table file")
@@ -30,7 +34,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.cmd == "build":
         arrays = build(a.nu, nab=a.nab, ab_range=tuple(a.ab_range), nt=a.nt, nth=a.nth,
-                       nbe=a.nbe, mesh=a.mesh, scheduler=a.scheduler, progress=print)
+                       nbe=a.nbe, mesh=a.mesh, fine_below=a.fine_below, fine_mesh=a.fine_mesh,
+                       scheduler=a.scheduler, progress=print)
         save(a.out, arrays)
         print(f"wrote {a.out}: {int(arrays['solves'])} solves in {float(arrays['seconds']):.0f} s, "
               f"{int(arrays['missed'])} above tolerance")
@@ -38,8 +43,8 @@ def main(argv=None) -> int:
         from . import ExactTable
         t = ExactTable.from_file(a.file)
         print(f"{a.file}: nu = {t.nu}, a/b {t.ab_range[0]:g}-{t.ab_range[1]:g}, nodes "
-              f"(a/b, t, theta, beta) = {t.shape}, exact solves {t.mesh}/{2 * t.mesh} "
-              f"extrapolated; {t.info}")
+              f"(a/b, t, theta, beta) = {t.shape}, exact solves n/2n extrapolated, n per a/b "
+              f"node {t.mesh.tolist()}; {t.info}")
     return 0
 
 

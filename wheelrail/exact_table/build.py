@@ -19,8 +19,12 @@ import numpy as np
 from .. import _checks
 from ..linear_theory import creepage_coefficients
 
-#: default grid of the table (module doc of wheelrail.exact_table)
-DEFAULT_GRID = dict(nab=25, ab_range=(0.05, 20.0), nt=15, nth=17, nbe=33, mesh=20)
+#: default grid of the table (module doc of wheelrail.exact_table), the shipped table's; the
+#: nodes at a/b below ``fine_below`` (default: none) are solved on ``fine_mesh`` and twice it
+#: (the 20/40 extrapolation is not converged at extreme elongation:
+#: docs/validation/exact_table.md, "Accuracy")
+DEFAULT_GRID = dict(nab=25, ab_range=(0.05, 20.0), nt=29, nth=17, nbe=49, mesh=20,
+                    fine_below=0.0, fine_mesh=40)
 #: size and load of the contact the nodes are solved for (any: the normalised forces depend on
 #: a/b, nu and the scaled creepages only, tests/wheelrail/test_exact_table.py)
 SQRT_AB, FN, MU, E = 5e-3, 60e3, 0.3, 2.1e11
@@ -140,12 +144,19 @@ def ab_nodes(ab: float, nu: float, nt: int, nth: int, nbe: int, mesh: int = 20,
                 missed=missed, seconds=time.perf_counter() - t0)
 
 
+def node_meshes(abv, mesh, fine_below, fine_mesh):
+    """Coarse grid n of each a/b node's n/2n extrapolated solves."""
+    return np.where(np.asarray(abv) < fine_below, fine_mesh, mesh).astype(int)
+
+
 def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, mesh=None,
-          scheduler: str | None = None, progress: Callable[[str], None] | None = print) -> dict:
+          fine_below=None, fine_mesh=None, scheduler: str | None = None,
+          progress: Callable[[str], None] | None = print) -> dict:
     """Arrays of a table for Poisson's ratio ``nu`` (grid defaults :data:`DEFAULT_GRID`); jobs
     (one per a/b node) in this process, or on the Dask cluster at ``scheduler``."""
     g = dict(DEFAULT_GRID)
-    for key, v in dict(nab=nab, ab_range=ab_range, nt=nt, nth=nth, nbe=nbe, mesh=mesh).items():
+    for key, v in dict(nab=nab, ab_range=ab_range, nt=nt, nth=nth, nbe=nbe, mesh=mesh,
+                       fine_below=fine_below, fine_mesh=fine_mesh).items():
         if v is not None:
             g[key] = v
     nu = _checks.in_range("nu", nu, 0.0, 0.5, hi_open=True)
@@ -154,6 +165,8 @@ def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, me
     nth = _checks.integer("nth", g["nth"], 3, 200)
     nbe = _checks.integer("nbe", g["nbe"], 5, 401)
     mesh = _checks.integer("mesh", g["mesh"], 4, 256)
+    fine_mesh = _checks.integer("fine_mesh", g["fine_mesh"], 4, 256)
+    fine_below = _checks.in_range("fine_below", g["fine_below"], 0.0, 1000.0)
     if (nbe - 1) % 2:
         raise ValueError(f"nbe must be odd (beta = 0 a node), got {nbe}")
     lo, hi = (float(v) for v in g["ab_range"])
@@ -164,10 +177,12 @@ def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, me
         raise ValueError(f"ab_range ({lo}, {hi}) beyond the linear theory's computed range "
                          f"[{lin_lo}, {lin_hi}] (wheelrail.linear_theory.AB_RANGE)")
     abv = ab_values(nab, (lo, hi))
+    meshes = node_meshes(abv, mesh, fine_below, fine_mesh)
     t0 = time.perf_counter()
     say = progress or (lambda s: None)
     say(f"exact table: nu = {nu}, {nab} a/b in [{lo}, {hi}], nt = {nt}, nth = {nth}, "
-        f"nbe = {nbe}, exact solves extrapolated from {mesh}x{mesh} and {2 * mesh}x{2 * mesh}: "
+        f"nbe = {nbe}, exact solves extrapolated from {mesh}x{mesh} and {2 * mesh}x{2 * mesh} "
+        f"({fine_mesh}/{2 * fine_mesh} at a/b < {fine_below:g}): "
         f"{nab * len(directions(nth, nbe)) * (nt - 2)} nodes")
     results = {}
 
@@ -181,18 +196,18 @@ def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, me
         from distributed import Client, as_completed
 
         with Client(scheduler) as client:
-            futs = [client.submit(ab_nodes, float(v), nu, nt, nth, nbe, mesh, pure=False)
-                    for v in abv]
+            futs = [client.submit(ab_nodes, float(v), nu, nt, nth, nbe, int(m), pure=False)
+                    for v, m in zip(abv, meshes)]
             for f in as_completed(futs):
                 done(f.result())
     else:
-        for v in abv:
-            done(ab_nodes(float(v), nu, nt, nth, nbe, mesh))
+        for v, m in zip(abv, meshes):
+            done(ab_nodes(float(v), nu, nt, nth, nbe, int(m)))
     rs = [results[float(v)] for v in abv]
     return dict(format=np.array(FORMAT), nu=np.array(nu), ab=abv,
                 # float32: rounding 6e-8 of the values, far below the solves' accuracy
                 Q=np.stack([r["Q"] for r in rs]).astype(np.float32), C=np.stack([r["C"] for r in rs]),
-                mesh=np.array(mesh), missed=np.array(sum(r["missed"] for r in rs)),
+                mesh=meshes, missed=np.array(sum(r["missed"] for r in rs)),
                 solves=np.array(sum(r["solves"] for r in rs)),
                 seconds=np.array(time.perf_counter() - t0))
 
