@@ -383,8 +383,10 @@ def _run_options(summary, options):
     """``options`` with the run's own FASTSIM settings (flexibility, march from summary.json)
     added for the run's method, so that its row is the force the simulation applied."""
     out = {m: dict(o) for m, o in (options or {}).items()}
+    from .scenario import FASTSIM_OPTION_METHODS
+
     m = summary.get("method")
-    if m in ("fastsim", "fastsim-elliptic"):
+    if m in FASTSIM_OPTION_METHODS:
         run = {k: summary[k] for k, dflt in (("flexibility", "three"), ("march", "projection"))
                if summary.get(k) not in (None, dflt)}
         out[m] = {**run, **out.get(m, {})}

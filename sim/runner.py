@@ -293,8 +293,8 @@ def summarize(sim: Sim, ser: dict, status: str, why: str, wall: float) -> dict:
         "hidden_window_edge_hits": coupling.hidden_edge_hits(sim.data.userdata),
         "grid": list(scn.grid),
         # FASTSIM's options where the scene's method takes them (null otherwise)
-        "flexibility": scn.flexibility if scn.method in ("fastsim", "fastsim-elliptic") else None,
-        "march": scn.march if scn.method in ("fastsim", "fastsim-elliptic") else None,
+        "flexibility": scn.flexibility if scn.takes_fastsim_options() else None,
+        "march": scn.march if scn.takes_fastsim_options() else None,
         "speed_kmh": scn.speed_kmh,
         "conicity": scn.conicity if scn.profiles in ("cone", "study") else None,
         "mu": scn.mu,

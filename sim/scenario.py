@@ -81,6 +81,8 @@ from . import own_profiles
 PROFILES = ("study", "cone", "table", "files")
 METHODS = METHOD_NAMES           # creep-force methods (the table: wheelrail.kernels.CREEP_METHODS)
 CONTACTS = tuple(CONTACT_IDS)     # normal-contact models (the table: wheelrail.kernels.CONTACT_IDS)
+#: methods that take FASTSIM's flexibility and march (the others fix their own)
+FASTSIM_OPTION_METHODS = ("fastsim", "fastsim-elliptic")
 FLEXIBILITIES = ("three", "single")      # sim.coupling.pack: FASTSIM's L1, L2, L3 (eq. 8) or one L
 #: FASTSIM's slip march (sim.coupling.pack; wheelrail.fastsim, option march): Kalker's radial
 #: projection, first order in the slip zone, or the second-order march
@@ -180,6 +182,11 @@ class Scenario:
             s.options = dataclasses.replace(self.options, **opts)
         return s
 
+    def takes_fastsim_options(self) -> bool:
+        """Whether FASTSIM's flexibility and march apply: method "fastsim" or "fastsim-elliptic"
+        on the Hertzian contact."""
+        return self.method in FASTSIM_OPTION_METHODS and self.contact == "hertz"
+
     def validate(self, *, dt_study: bool = False) -> "Scenario":
         """Check every field (ValueError naming the bad value and its range). ``dt_study``:
         allow any step MuJoCo accepts (up to 10 ms), for the studies that measure the step
@@ -201,20 +208,16 @@ class Scenario:
         if self.march not in MARCHES:
             raise ValueError(f"march must be one of {MARCHES} (FASTSIM's slip march: Kalker's radial "
                              f"projection, or the second-order march), got {self.march!r}")
-        if self.march != "projection" and (self.method not in ("fastsim", "fastsim-elliptic")
-                                           or self.contact != "hertz"):
-            raise ValueError(f"march = {self.march!r} applies to method 'fastsim' or 'fastsim-elliptic' "
-                             f"with contact 'hertz' only, got method {self.method!r}, contact "
-                             f"{self.contact!r}")
         if self.flexibility not in FLEXIBILITIES:
             raise ValueError(f"flexibility must be one of {FLEXIBILITIES} (FASTSIM: three "
                              f"flexibilities L1, L2, L3, eq. 8, or a single one), got {self.flexibility!r}")
-        if self.flexibility != "three" and (self.method not in ("fastsim", "fastsim-elliptic")
-                                            or self.contact != "hertz"):
-            raise ValueError(f"flexibility = {self.flexibility!r} applies to method 'fastsim' or "
-                             f"'fastsim-elliptic' with contact 'hertz' only (the other methods and "
-                             f"the gap methods' strips fix their flexibilities), got method "
-                             f"{self.method!r}, contact {self.contact!r}")
+        for key, default in (("march", "projection"), ("flexibility", "three")):
+            v = getattr(self, key)
+            if v != default and not self.takes_fastsim_options():
+                raise ValueError(f"{key} = {v!r} applies to method 'fastsim' or 'fastsim-elliptic' "
+                                 f"with contact 'hertz' only (the other methods and the gap "
+                                 f"methods' strips fix their own), got method {self.method!r}, "
+                                 f"contact {self.contact!r}")
         if self.options.integrator not in INTEGRATORS:
             raise ValueError(f"integrator must be one of {INTEGRATORS}, got {self.options.integrator!r}: "
                              "MuJoCo's implicit integrators never include callback forces in their "
