@@ -89,6 +89,9 @@ M_EXACT_TABLE = METHOD_IDS["exact-table"]
 M_FASTSIM_MODIFIED = METHOD_IDS["fastsim-modified"]
 M_POLACH = METHOD_IDS["polach"]
 M_FASTRIP = METHOD_IDS["fastrip"]
+#: :func:`fastsim_totals_march`'s (bound, flex, march) codes of ``fastsim-modified``: elliptic
+#: bound, blended flexibilities, second-order march (:mod:`wheelrail.fastsim` names the codes)
+FASTSIM_MODIFIED_CODES = (1, 2, 1)
 
 #: The normal-contact models, name -> id: "hertz" (0, Hertz on the contact table's curvatures)
 #: or a non-Hertzian method on the tabulated undeformed gaps (:mod:`wheelrail.nonhertz.table`),
@@ -97,7 +100,7 @@ CONTACT_IDS = {"hertz": 0, **_GAP_METHOD_IDS}
 
 __all__ = ["CreepMethod", "CREEP_METHODS", "METHOD_IDS", "METHOD_NAMES", "CONTACT_IDS", "M_NONE", "M_LINEAR",
            "M_FASTSIM", "M_FASTSIM_ELLIPTIC", "M_EXACT", "M_EXACT_TABLE", "M_FASTSIM_MODIFIED",
-           "M_POLACH", "M_FASTRIP", "EXACT_TABLE_NMETA",
+           "M_POLACH", "M_FASTRIP", "FASTSIM_MODIFIED_CODES", "EXACT_TABLE_NMETA",
            "F_A", "F_B", "F_BRANCH", "F_DR", "F_GAMMA", "F_GAP", "F_YR", "F_YW", "F_ZR", "F_ZW",
            "GAP_ABSENT", "GAP_PRESENT", "GAP_TOUCH",
            "NFIELD", "NPOSE", "P_ROLL0", "P_Z0", "lookup", "penetration", "yaw_lead",

@@ -32,9 +32,12 @@ from wheelrail.kernels import (EPSILON_KP, F_A, F_B, F_BRANCH, F_DR, F_GAMMA, F_
                                polach_totals, fastrip_totals,
                                M_NONE, NFIELD, NPOSE, P_ROLL0, P_Z0, fastsim_totals, hertz_ab,
                                linear_totals, lookup, penetration, yaw_lead)
+from wheelrail.kernels import FASTSIM_MODIFIED_CODES
 from wheelrail.kernels import exact_totals as _exact_totals
 from wheelrail.kernels import exact_totals_ws as _exact_totals_ws
 from wheelrail.nonhertz import table as _nht
+
+_FM_BOUND, _FM_FLEX, _FM_MARCH = FASTSIM_MODIFIED_CODES
 
 #: wheelset state record ``st[W_*]``: centre, cos/sin of the yaw, roll, yaw, centre velocity
 #: (x with the running speed), angular velocity (world), 1.0 if creep forces apply (method not
@@ -190,7 +193,8 @@ def creep_totals(ud, slot, warm, a, b, fn, xi, eta, phi):
         coef, ccoef, meta = _xtab(ud)
         return exact_table_totals(coef, ccoef, meta, a, b, fn, xi, eta, phi, mu, G, nu)
     if method == M_FASTSIM_MODIFIED:
-        return fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, 1, 2, 1)
+        return fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, _FM_BOUND,
+                                    _FM_FLEX, _FM_MARCH)
     if method == M_POLACH:
         return polach_totals(a, b, fn, xi, eta, phi, mu, G, nu)
     if method == M_FASTRIP:

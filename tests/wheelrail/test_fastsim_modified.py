@@ -137,3 +137,12 @@ def test_restated_contact_discretisation_reproduces_its_outputs():
                                      n, bound, True)
         assert fy / (0.3 * 82e3) == pytest.approx(cases[idx][0], abs=6e-5)
         assert mz * 1e3 == pytest.approx(cases[idx][1], rel=6e-4)
+
+
+def test_kernel_codes_are_the_named_options():
+    # the force callback calls the kernel with FASTSIM_MODIFIED_CODES; the library names them
+    from wheelrail import fastsim
+    from wheelrail.kernels import FASTSIM_MODIFIED_CODES
+
+    assert (fastsim._BOUND["elliptic"], fastsim._flex_code("blended"),
+            fastsim._march_code("second-order")) == FASTSIM_MODIFIED_CODES
