@@ -201,7 +201,7 @@ def run() -> str:
            "the solution at 1 % smaller creepages. Aims: 40×40 under 5 ms cold and 0.5 ms warm",
            "(the warm aim not met at the default stopping test; reached only with the opt-in force-step",
            "test at 1e-4, whose time and worst force error are in the two tables below; why we judge it",
-           "out of reach at the default: docs/validation/exact.md, Speed, \"The warm-start aim, not met\";",
+           "out of reach at the default: docs/validation/exact.md, Speed, \"Why 0.5 ms warm is out of reach\";",
            "CONTACT's SteadyGS on the same problem, measured on this machine: 77 / 46.7 ms).",
            "Ramp = the third solve of 0.98, 0.99, 1 times the creepages through one workspace (the",
            "solver extrapolates from the last two solutions).",

@@ -1,4 +1,5 @@
-"""Per-call cost of the linear theory and FASTSIM totals (the time-stepping path).
+"""Per-call cost of the creep-force totals kernels the force callback calls (the time-stepping
+path): the linear theory, FASTSIM's variants, Polach, FaStrip (exact-table: bench_exact_table).
 
 Each kernel is called from a numba loop over 2000 slightly different contacts (so no Python
 dispatch is timed); the figure is the median over 15 repetitions of the time per call.
@@ -12,7 +13,8 @@ from numba import njit
 
 from wheelrail.creep import E_STEEL
 from wheelrail.creep import NU_STEEL as NU
-from wheelrail.kernels import fastsim_totals, linear_totals
+from wheelrail.kernels import (FASTSIM_MODIFIED_CODES, fastrip_totals, fastsim_totals,
+                               fastsim_totals_march, linear_totals, polach_totals)
 
 G = E_STEEL / (2 * (1 + NU))
 
@@ -23,6 +25,34 @@ def _loop_fastsim(a, b, fn, xi, eta, phi, mx, my, bound, flex):
     for k in range(a.size):
         fx, fy, mz = fastsim_totals(a[k], b[k], fn[k], xi[k], eta[k], phi[k], 0.3, G, NU,
                                     mx, my, bound, flex)
+        s += fx + fy + mz
+    return s
+
+
+@njit   # not cached: a cached loop would keep the code of the kernels it was compiled with
+def _loop_march(a, b, fn, xi, eta, phi, mx, my, bound, flex, march):
+    s = 0.0
+    for k in range(a.size):
+        fx, fy, mz = fastsim_totals_march(a[k], b[k], fn[k], xi[k], eta[k], phi[k], 0.3, G, NU,
+                                          mx, my, bound, flex, march)
+        s += fx + fy + mz
+    return s
+
+
+@njit   # not cached: a cached loop would keep the code of the kernels it was compiled with
+def _loop_fastrip(a, b, fn, xi, eta, phi, mx, my):
+    s = 0.0
+    for k in range(a.size):
+        fx, fy, mz = fastrip_totals(a[k], b[k], fn[k], xi[k], eta[k], phi[k], 0.3, G, NU, mx, my)
+        s += fx + fy + mz
+    return s
+
+
+@njit   # not cached: a cached loop would keep the code of the kernels it was compiled with
+def _loop_polach(a, b, fn, xi, eta, phi):
+    s = 0.0
+    for k in range(a.size):
+        fx, fy, mz = polach_totals(a[k], b[k], fn[k], xi[k], eta[k], phi[k], 0.3, G, NU)
         s += fx + fy + mz
     return s
 
@@ -67,9 +97,15 @@ def run() -> str:
             rows.append((bname, f"{m}×{m}", us))
     us1 = _median_us(_loop_fastsim, (a, b, fn, xi, eta, phi, 20, 20, 0, 1), n)
     rows.append(("fastsim, single flexibility", "20×20", us1))
+    args = (a, b, fn, xi, eta, phi, 20, 20)
+    for bound, bname in ((0, "fastsim, second-order march"), (1, "fastsim-elliptic, second-order march")):
+        rows.append((bname, "20×20", _median_us(_loop_march, args + (bound, 0, 1), n)))
+    rows.append(("fastsim-modified", "20×20", _median_us(_loop_march, args + FASTSIM_MODIFIED_CODES, n)))
+    rows.append(("fastrip", "20×20", _median_us(_loop_fastrip, args, n)))
+    rows.append(("polach", "-", _median_us(_loop_polach, (a, b, fn, xi, eta, phi), n)))
     base = rows[2][2]
     out = ["## Creep forces per contact (time-stepping path)\n",
-           "Totals only (`fastsim_totals`, `linear_totals`), called from a numba loop over 2000",
+           "The totals kernels the force callback calls, each from a numba loop over 2000",
            "hunting-like contacts (a, b 3-7 mm, fn 30-80 kN, ξ, η ~ 1-2 ‰, φ ~ 0.3 1/m), one core.",
            "Aim: ≤ 3 µs per contact for FASTSIM 20×20.\n",
            "| method | grid | µs per call | relative to FASTSIM 20×20 |", "|---|---|---:|---:|"]

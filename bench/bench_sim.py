@@ -192,7 +192,7 @@ def options_table(dt: float = 5e-4, rounds: int = 5) -> list[str]:
     g0 = growth[OPTION_SETS[0][0]]
     out = [f"\nMuJoCo's numerical options, same scene, RK4 {1e3 * dt:g} ms (best of {rounds} x {SIM_S:g} s "
            "simulated, side by side; MuJoCo = step minus 4 callback evaluations; growth rate of a "
-           "1.5 s run against the builder's options; models/two_axle/README.md has the full study):\n",
+           "1.5 s run against the builder's options; models/two_axle/README.md lists the builder's options):\n",
            "| option set | us / step | MuJoCo us / step | x real time | solver iterations per stage | growth rate vs builder |",
            "|---|---|---|---|---|---|"]
     for label, _, _ in sims:
