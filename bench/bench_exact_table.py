@@ -37,7 +37,7 @@ from wheelrail.exact_table import load
 from wheelrail.exact_table._kernels import exact_table_totals
 from wheelrail.kernels import fastsim_totals
 
-from .bench_fastsim import _cases, _median_us
+from .bench_fastsim import _cases, _interleaved_us
 
 G = E_STEEL / (2 * (1 + NU))
 FAMILIES = ("longitudinal", "lateral", "spin", "combined")
@@ -68,8 +68,8 @@ def cost() -> tuple[float, float]:
     """(µs per contact of exact-table, of FASTSIM 20×20), measured side by side."""
     a, b, fn, xi, eta, phi = _cases()
     coef, ccoef, meta = load().arrays()
-    t_tab = _median_us(_loop_table, (coef, ccoef, meta, a, b, fn, xi, eta, phi), a.size)
-    t_fs = _median_us(_loop_fastsim, (a, b, fn, xi, eta, phi), a.size)
+    t_tab, t_fs = _interleaved_us([(_loop_table, (coef, ccoef, meta, a, b, fn, xi, eta, phi)),
+                                   (_loop_fastsim, (a, b, fn, xi, eta, phi))], a.size)
     return t_tab, t_fs
 
 

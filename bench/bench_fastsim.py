@@ -77,36 +77,42 @@ def _cases(n=2000, seed=0):
     return a, b, fn, xi, eta, phi
 
 
-def _median_us(fun, args, n, reps=15):
-    fun(*args)  # JIT warm-up, not timed
-    ts = []
+def _interleaved_us(jobs, n, reps=15):
+    """Median time per contact (us) of each (fun, args) job, the jobs timed in turn within each
+    of ``reps`` rounds so that a change of the machine's load moves them alike."""
+    for fun, args in jobs:
+        fun(*args)  # JIT warm-up, not timed
+    ts = [[] for _ in jobs]
     for _ in range(reps):
-        t0 = time.perf_counter()
-        fun(*args)
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts)) / n * 1e6
+        for k, (fun, args) in enumerate(jobs):
+            t0 = time.perf_counter()
+            fun(*args)
+            ts[k].append(time.perf_counter() - t0)
+    return [float(np.median(t)) / n * 1e6 for t in ts]
 
 
 def run() -> str:
     a, b, fn, xi, eta, phi = _cases()
     n = a.size
-    rows = [("linear (Kalker, eq. 5)", "-", _median_us(_loop_linear, (a, b, xi, eta, phi), n))]
+    c6, args = (a, b, fn, xi, eta, phi), (a, b, fn, xi, eta, phi, 20, 20)
+    jobs = [("linear (Kalker, eq. 5)", "-", _loop_linear, (a, b, xi, eta, phi))]
     for bound, bname in ((0, "fastsim (parabolic)"), (1, "fastsim-elliptic")):
         for m in (10, 20, 40):
-            us = _median_us(_loop_fastsim, (a, b, fn, xi, eta, phi, m, m, bound, 0), n)
-            rows.append((bname, f"{m}×{m}", us))
-    us1 = _median_us(_loop_fastsim, (a, b, fn, xi, eta, phi, 20, 20, 0, 1), n)
-    rows.append(("fastsim, single flexibility", "20×20", us1))
-    args = (a, b, fn, xi, eta, phi, 20, 20)
-    for bound, bname in ((0, "fastsim, second-order march"), (1, "fastsim-elliptic, second-order march")):
-        rows.append((bname, "20×20", _median_us(_loop_march, args + (bound, 0, 1), n)))
-    rows.append(("fastsim-modified", "20×20", _median_us(_loop_march, args + FASTSIM_MODIFIED_CODES, n)))
-    rows.append(("fastrip", "20×20", _median_us(_loop_fastrip, args, n)))
-    rows.append(("polach", "-", _median_us(_loop_polach, (a, b, fn, xi, eta, phi), n)))
+            jobs.append((bname, f"{m}×{m}", _loop_fastsim, c6 + (m, m, bound, 0)))
+    jobs.append(("fastsim, single flexibility", "20×20", _loop_fastsim, args + (0, 1)))
+    for bound, bname in ((0, "fastsim, second-order march"),
+                         (1, "fastsim-elliptic, second-order march")):
+        jobs.append((bname, "20×20", _loop_march, args + (bound, 0, 1)))
+    jobs.append(("fastsim-modified", "20×20", _loop_march, args + FASTSIM_MODIFIED_CODES))
+    jobs.append(("fastrip", "20×20", _loop_fastrip, args))
+    jobs.append(("polach", "-", _loop_polach, c6))
+    us = _interleaved_us([(f, x) for _, _, f, x in jobs], n)
+    rows = [(name, grid, t) for (name, grid, _, _), t in zip(jobs, us)]
     base = rows[2][2]
     out = ["## Creep forces per contact (time-stepping path)\n",
            "The totals kernels the force callback calls, each from a numba loop over 2000",
-           "hunting-like contacts (a, b 3-7 mm, fn 30-80 kN, ξ, η ~ 1-2 ‰, φ ~ 0.3 1/m), one core.",
+           "hunting-like contacts (a, b 3-7 mm, fn 30-80 kN, ξ, η ~ 1-2 ‰, φ ~ 0.3 1/m), one core;",
+           "median of 15 rounds, the kernels timed in turn within each round.",
            "Aim: ≤ 3 µs per contact for FASTSIM 20×20.\n",
            "| method | grid | µs per call | relative to FASTSIM 20×20 |", "|---|---|---:|---:|"]
     for name, grid, us in rows:

@@ -225,6 +225,29 @@ def test_full_sliding_limit(tab, solver):
         assert np.abs(ft - q).max() < 2e-3
 
 
+def test_full_sliding_fy_bends_within_a_beta_step_near_pure_spin_at_small_ab():
+    """Where the table's direction grid is too coarse: near pure spin at a/b ~ 0.05 the spin pole
+    lies inside the short patch and leaves it within a few degrees of direction, so in full
+    sliding Fy's slope in beta falls within one beta step (pi/48) of the pole: over the first
+    quarter step it is 2.7 times that over the step after the next at a/b = 0.05 (1.6 at 0.1),
+    and equal within 1 % from a/b = 0.3 up. The spline rounds that bend off: the held-out case
+    at a/b = 0.051 in deep full sliding next to pure spin errs 0.022 mu fn in Fy
+    (docs/validation/exact_table.md, "Accuracy")."""
+    step = math.pi / 48
+    be = 0.5 * math.pi - np.array([0.0, step / 4, step, 2 * step])
+    th = math.radians(85.8)
+    d = np.stack([np.cos(be) * math.cos(th), np.cos(be) * math.sin(th), np.sin(be)], axis=-1)
+
+    def ratio(ab):
+        c = creepage_coefficients(ab, NU)
+        fy = B.full_sliding(ab, d, (c.c11, c.c22, c.c23, c.c33))[:, 1]
+        return ((fy[0] - fy[1]) / (step / 4)) / ((fy[2] - fy[3]) / step)
+
+    assert ratio(0.05) > 2.0 and ratio(0.1) > 1.3
+    for ab in (0.3, 1.0, 5.0, 20.0):
+        assert ratio(ab) == pytest.approx(1.0, abs=0.05)
+
+
 def _derivative_jump(f, x0, h=1e-6):
     """Difference of the one-sided derivatives of f at x0 (f: float -> array)."""
     return (f(x0 + h) - f(x0)) / h - (f(x0) - f(x0 - h)) / h
@@ -371,15 +394,15 @@ def test_accuracy_on_held_out_cases():
 
 @pytest.mark.validate
 @pytest.mark.xfail(strict=True, reason=(
-    "not met by the shipped table at a/b < 0.35: 13 of the 134 held-out cases miss against the "
-    "80/160 extrapolation (Fx up to 0.019, Fy up to 0.022 mu fn), the error of its nodes' 20/40 "
-    "extrapolation there (up to 0.044 against 80/160; docs/validation/exact_table.md): those "
-    "nodes need 40/80 solves (build --fine-below 0.5 --fine-mesh 40)"))
+    "not met on one of the 134 held-out cases at a/b < 0.35: at a/b = 0.051 in deep full sliding "
+    "next to pure spin Fy errs 0.022 mu fn against 80/160, where the 40/80 solve itself is within "
+    "0.001; there full sliding's Fy bends within one beta step of the pole, finer than the "
+    "direction grid (test_full_sliding_fy_bends_within_a_beta_step_near_pure_spin_at_small_ab)"))
 def test_accuracy_at_extreme_elongation():
     """The same aim on the held-out cases at a/b < 0.35 against the exact solver extrapolated
-    from 80x80 and 160x160 (the 20/40 extrapolation is not converged there; the 40/80 one is
-    within the aim of 80/160 on all but one of them: bench/bench_exact_table.py
-    elongated_check)."""
+    from 80x80 and 160x160 (the 20/40 extrapolation is not converged there, so the table's nodes
+    below a/b = 0.5 are 40/80 solves; the 40/80 extrapolation is within the aim of 80/160 on all
+    but one of them: bench/bench_exact_table.py elongated_check)."""
     from bench import bench_exact_table as BT
 
     held = [c for c in BT.held_out_cases() if c[0] / c[1] < BT.AB_ELONGATED]

@@ -20,11 +20,12 @@ from .. import _checks
 from ..linear_theory import creepage_coefficients
 
 #: default grid of the table (module doc of wheelrail.exact_table), the shipped table's; the
-#: nodes at a/b below ``fine_below`` (default: none) are solved on ``fine_mesh`` and twice it
-#: (the 20/40 extrapolation is not converged at extreme elongation:
-#: docs/validation/exact_table.md, "Accuracy")
+#: nodes at a/b below ``fine_below`` (the ten from 0.05 to 0.473) are solved on ``fine_mesh``
+#: and twice it: there the 20/40 extrapolation is up to 0.044 mu fn off the 80/160 one, the
+#: 40/80 one within the table's aim on all but one of 134 held-out cases
+#: (docs/validation/exact_table.md, "Accuracy")
 DEFAULT_GRID = dict(nab=25, ab_range=(0.05, 20.0), nt=29, nth=17, nbe=49, mesh=20,
-                    fine_below=0.0, fine_mesh=40)
+                    fine_below=0.5, fine_mesh=40)
 #: size and load of the contact the nodes are solved for (any: the normalised forces depend on
 #: a/b, nu and the scaled creepages only, tests/wheelrail/test_exact_table.py)
 SQRT_AB, FN, MU, E = 5e-3, 60e3, 0.3, 2.1e11
