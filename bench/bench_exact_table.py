@@ -3,7 +3,7 @@ accuracy against extrapolated exact solves, per family, beside FASTSIM.
 
 Cost: ``exact_table_totals`` and ``fastsim_totals`` (20×20, parabolic bound, three
 flexibilities) called from a numba loop over the 2000 hunting-like contacts of
-bench/bench_fastsim.py; median of 15 repetitions, one core.
+bench/bench_fastsim.py; median of 15 rounds, the two timed in turn within each, one core.
 
 Accuracy, two case sets, reference = the exact solver extrapolated from 20×20 and 40×40
 (``extrapolate=True``, default tolerance), errors in μ·fn (Fx, Fy) and μ·fn·√(ab) (Mz):
@@ -35,9 +35,8 @@ from wheelrail.creep import NU_STEEL as NU
 from wheelrail.exact import ExactSolver
 from wheelrail.exact_table import load
 from wheelrail.exact_table._kernels import exact_table_totals
-from wheelrail.kernels import fastsim_totals
 
-from .bench_fastsim import _cases, _interleaved_us
+from .bench_fastsim import _cases, _interleaved_us, _loop_fastsim
 
 G = E_STEEL / (2 * (1 + NU))
 FAMILIES = ("longitudinal", "lateral", "spin", "combined")
@@ -54,22 +53,12 @@ def _loop_table(coef, ccoef, meta, a, b, fn, xi, eta, phi):
     return s
 
 
-@njit   # not cached: a cached loop would keep the code of the kernels it was compiled with
-def _loop_fastsim(a, b, fn, xi, eta, phi):
-    s = 0.0
-    for k in range(a.size):
-        fx, fy, mz = fastsim_totals(a[k], b[k], fn[k], xi[k], eta[k], phi[k], 0.3, G, NU,
-                                    20, 20, 0, 0)
-        s += fx + fy + mz
-    return s
-
-
 def cost() -> tuple[float, float]:
     """(µs per contact of exact-table, of FASTSIM 20×20), measured side by side."""
     a, b, fn, xi, eta, phi = _cases()
     coef, ccoef, meta = load().arrays()
     t_tab, t_fs = _interleaved_us([(_loop_table, (coef, ccoef, meta, a, b, fn, xi, eta, phi)),
-                                   (_loop_fastsim, (a, b, fn, xi, eta, phi))], a.size)
+                                   (_loop_fastsim, (a, b, fn, xi, eta, phi, 20, 20, 0, 0))], a.size)
     return t_tab, t_fs
 
 

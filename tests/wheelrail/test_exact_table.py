@@ -245,7 +245,7 @@ def test_full_sliding_fy_bends_within_a_beta_step_near_pure_spin_at_small_ab():
 
     assert ratio(0.05) > 2.0 and ratio(0.1) > 1.3
     for ab in (0.3, 1.0, 5.0, 20.0):
-        assert ratio(ab) == pytest.approx(1.0, abs=0.05)
+        assert ratio(ab) == pytest.approx(1.0, abs=0.02)
 
 
 def _derivative_jump(f, x0, h=1e-6):
