@@ -2,7 +2,8 @@
 path): the linear theory, FASTSIM's variants, Polach, FaStrip (exact-table: bench_exact_table).
 
 Each kernel is called from a numba loop over 2000 slightly different contacts (so no Python
-dispatch is timed); the figure is the median over 15 repetitions of the time per call.
+dispatch is timed); the figure is the median over 15 rounds of the time per call, the kernels
+timed in turn within each round (:func:`_interleaved_us`).
 """
 from __future__ import annotations
 

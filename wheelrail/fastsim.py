@@ -144,7 +144,7 @@ def _batch(bound, name, flexibility=None):
         options = _method_options(name, options)
         check_ratio_array(a, b, shape)
         fl = _flex_code(flexibility or options.get("flexibility", "three"))
-        mc = 1 if flexibility else _march_code(options.get("march", "projection"))
+        mc = _march_code("second-order" if flexibility else options.get("march", "projection"))
         mx, my = grid
         return _k.fastsim_batch(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, _BOUND[bound], fl,
                                 np.empty((a.size, 3)), mc)
