@@ -358,6 +358,14 @@ def run() -> str:
                    "against RK4 0.25 ms, a growth-phase fit that the step moves more than the 10 s "
                    "runs' rate: the Euler set-ups are first-order and visibly off (docs/validation/"
                    "vehicle.md, numerics).")
+    lost = [r for r in rows if r.get("build") == "links" and r.get("status", "ok") != "ok"]
+    if lost:
+        out.append("The physical-link rows time the stepping only: their 1.5 s run leaves the cone's "
+                   "contact table, because MuJoCo's `frictionloss` on the link hinges has no "
+                   "stiffness (a damper below its limit, not a stick), so nothing holds the hangers "
+                   "and the vehicle hunts as without friction, while the element build's friction "
+                   "states stick and the same release decays (docs/validation/vehicle.md, "
+                   "sensitivity).")
     out += replay_table()
     out += options_table()
     return "\n".join(out) + "\n"
