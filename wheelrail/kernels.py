@@ -40,7 +40,6 @@ from .exact._hertz_contact import (TOTALS_MEMORY, exact_totals, exact_totals_ws,
 from .exact._influence_kernels import kernel_tables
 from .exact._normal_kernels import norm_solve
 from .exact._workspace import new_workspace, workspace_shape
-from .exact_table._kernels import NMETA as EXACT_TABLE_NMETA
 from .exact_table._kernels import exact_table_totals
 from .nonhertz._common import EPSILON_KP
 from .nonhertz._kernels import equivalent_totals_nb, stripes_totals_nb
@@ -100,7 +99,7 @@ CONTACT_IDS = {"hertz": 0, **_GAP_METHOD_IDS}
 
 __all__ = ["CreepMethod", "CREEP_METHODS", "METHOD_IDS", "METHOD_NAMES", "CONTACT_IDS", "M_NONE", "M_LINEAR",
            "M_FASTSIM", "M_FASTSIM_ELLIPTIC", "M_EXACT", "M_EXACT_TABLE", "M_FASTSIM_MODIFIED",
-           "M_POLACH", "M_FASTRIP", "FASTSIM_MODIFIED_CODES", "EXACT_TABLE_NMETA",
+           "M_POLACH", "M_FASTRIP", "FASTSIM_MODIFIED_CODES",
            "F_A", "F_B", "F_BRANCH", "F_DR", "F_GAMMA", "F_GAP", "F_YR", "F_YW", "F_ZR", "F_ZW",
            "GAP_ABSENT", "GAP_PRESENT", "GAP_TOUCH",
            "NFIELD", "NPOSE", "P_ROLL0", "P_Z0", "lookup", "penetration", "yaw_lead",

@@ -27,7 +27,7 @@ from .layout import (H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FAIL, H_FAIL_CALL, H_FAI
                      O_PZ, O_R, O_XI, O_YR, WS_BASE, WS_LEN, _xws)
 from wheelrail.kernels import (EPSILON_KP, F_A, F_B, F_BRANCH, F_DR, F_GAMMA, F_GAP, F_YR,
                                F_YW, F_ZW, GAP_PRESENT, M_EXACT, M_EXACT_TABLE, M_FASTSIM,
-                               M_FASTSIM_ELLIPTIC, M_LINEAR, EXACT_TABLE_NMETA, exact_table_totals,
+                               M_FASTSIM_ELLIPTIC, M_LINEAR, exact_table_totals,
                                fastsim_totals_march, M_FASTSIM_MODIFIED, M_POLACH, M_FASTRIP,
                                polach_totals, fastrip_totals,
                                M_NONE, NFIELD, NPOSE, P_ROLL0, P_Z0, fastsim_totals, hertz_ab,
@@ -214,7 +214,7 @@ def _xtab(ud):
     b0 = o + XTAB_HEAD
     coef = ud[b0:b0 + n0].reshape(c)
     ccoef = ud[b0 + n0:b0 + n0 + k0 * k1].reshape((k0, k1))
-    meta = ud[b0 + n0 + k0 * k1:b0 + n0 + k0 * k1 + EXACT_TABLE_NMETA]
+    meta = ud[b0 + n0 + k0 * k1:b0 + n0 + k0 * k1 + int(ud[o + 7])]
     return coef, ccoef, meta
 
 

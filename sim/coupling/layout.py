@@ -73,8 +73,8 @@ XWS_SLOTS = MAX_WS * 2 * 3
 
 
 def xtab_block(nu: float) -> np.ndarray:
-    """Method "exact-table"'s userdata block: the shapes of ``coef`` (5) and ``ccoef`` (2) and a
-    spare slot, then ``coef``, ``ccoef`` and ``meta`` raveled
+    """Method "exact-table"'s userdata block: the shapes of ``coef`` (5) and ``ccoef`` (2) and
+    the length of ``meta``, then ``coef``, ``ccoef`` and ``meta`` raveled
     (:meth:`wheelrail.exact_table.ExactTable.arrays`; the table for ``nu``, ValueError naming
     ``nu`` where there is none)."""
     from wheelrail import exact_table
@@ -82,6 +82,7 @@ def xtab_block(nu: float) -> np.ndarray:
     head = np.zeros(XTAB_HEAD)
     head[:5] = coef.shape
     head[5:7] = ccoef.shape
+    head[7] = meta.size
     return np.concatenate([head, coef.ravel(), ccoef.ravel(), meta.ravel()])
 
 

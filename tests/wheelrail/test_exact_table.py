@@ -96,9 +96,10 @@ def test_shipped_table_grid(tab):
     """The shipped table: nu = 0.28, a/b 0.05-20, all node values finite, no solve above its
     tolerance."""
     assert tab.nu == NU and tab.ab_range == pytest.approx((0.05, 20.0))
-    assert tab.shape == (25, 29, 17, 49)
+    assert tab.shape == (25, 29, 17, 51)
     g = B.DEFAULT_GRID                  # the shipped table is the defaults' build
-    assert (g["nt"], g["nth"], g["nbe"], g["nab"]) == (29, 17, 49, 25)
+    assert (g["nt"], g["nth"], g["nbe"], g["pole_split"], g["nab"]) == (29, 17, 49, 1, 25)
+    np.testing.assert_array_equal(tab.beta, B.beta_nodes(g["nbe"], g["pole_split"]))
     assert list(tab.mesh) == list(B.node_meshes(tab.ab, g["mesh"], g["fine_below"], g["fine_mesh"]))
     assert tab.info["missed"] == 0
 
@@ -110,7 +111,7 @@ def test_table_nodes_recomputed_with_the_solver(tab, solver):
     at different iterates), and the spline passes through them (to 1e-5: on the folds the
     spline holds the node values averaged over the symmetries)."""
     rng = np.random.default_rng(7)
-    dirs = B.directions(tab.shape[2], tab.shape[3])
+    dirs = B.directions(tab.shape[2], tab.beta)
     nt = tab.shape[1]
     worst = worst_spline = 0.0
     for _ in range(10):
@@ -134,7 +135,7 @@ def test_table_nodes_recomputed_with_the_solver(tab, solver):
 def test_build_solves_the_elongated_nodes_on_the_fine_mesh():
     """A small build: the nodes at a/b below ``fine_below`` hold the ramps of ``fine_mesh``
     (their n/2n extrapolation), the others those of ``mesh``, and the table records which."""
-    kw = dict(nt=4, nth=3, nbe=5)
+    kw = dict(nt=4, nth=3, nbe=5, pole_split=1)
     arr = B.build(NU, nab=4, ab_range=(0.1, 2.0), mesh=6, fine_below=0.3, fine_mesh=8,
                   progress=None, **kw)
     assert list(arr["mesh"]) == [8, 8, 6, 6]
@@ -226,13 +227,12 @@ def test_full_sliding_limit(tab, solver):
 
 
 def test_full_sliding_fy_bends_within_a_beta_step_near_pure_spin_at_small_ab():
-    """Where the table's direction grid is too coarse: near pure spin at a/b ~ 0.05 the spin pole
+    """Where a uniform direction grid is too coarse: near pure spin at a/b ~ 0.05 the spin pole
     lies inside the short patch and leaves it within a few degrees of direction, so in full
     sliding Fy's slope in beta falls within one beta step (pi/48) of the pole: over the first
     quarter step it is 2.7 times that over the step after the next at a/b = 0.05 (1.6 at 0.1),
-    and equal within 1 % from a/b = 0.3 up. The spline rounds that bend off: the held-out case
-    at a/b = 0.051 in deep full sliding next to pure spin errs 0.022 mu fn in Fy
-    (docs/validation/exact_table.md, "Accuracy")."""
+    and equal within 1 % from a/b = 0.3 up. Hence the split step next to each pole (next test;
+    docs/validation/exact_table.md, "Accuracy")."""
     step = math.pi / 48
     be = 0.5 * math.pi - np.array([0.0, step / 4, step, 2 * step])
     th = math.radians(85.8)
@@ -246,6 +246,34 @@ def test_full_sliding_fy_bends_within_a_beta_step_near_pure_spin_at_small_ab():
     assert ratio(0.05) > 2.0 and ratio(0.1) > 1.3
     for ab in (0.3, 1.0, 5.0, 20.0):
         assert ratio(ab) == pytest.approx(1.0, abs=0.02)
+
+
+def test_split_pole_step_follows_full_sliding_near_pure_spin(tab):
+    """The split beta step next to the poles (DEFAULT_GRID pole_split = 1) follows that bend: in
+    full sliding (r = 1e9) at the a/b = 0.05 node, along meridians from pure spin out to three
+    steps, the table is within 0.004 mu fn of the quadrature; the same node values without the
+    split rows (uniform steps pi/48) err 0.026 in Fy there, beyond the aim of 0.01."""
+    uniform = [i for i, v in enumerate(tab.beta)
+               if np.isclose(v, B.beta_nodes(49), atol=1e-12).any()]
+    arr = dict(format=B.FORMAT, nu=tab.nu, ab=tab.ab, beta=tab.beta[uniform], C=tab.C,
+               Q=tab.Q[:, :, :, uniform], mesh=tab.mesh)
+    coarse = ExactTable(arr, "without the split rows")
+    ab = float(tab.ab[0])
+    c = creepage_coefficients(ab, NU)
+    step = math.pi / 48
+    be = 0.5 * math.pi - np.linspace(0.0, 3 * step, 25)
+    err = {}
+    for name, t in (("split", tab), ("uniform", coarse)):
+        e = 0.0
+        for th in np.radians([30.0, 60.0, 85.8]):
+            d = np.stack([np.cos(be) * math.cos(th), np.cos(be) * math.sin(th), np.sin(be)], -1)
+            q = B.full_sliding(ab, d, (c.c11, c.c22, c.c23, c.c33))
+            for k in range(be.size):
+                a, b, xi, eta, phi = creepages(t, ab, d[k], 1e9)
+                f = norm(t.totals(a, b, 60e3, xi, eta, phi, 0.3, G, NU), a, b, 60e3, 0.3)
+                e = max(e, np.abs(f - q[k]).max())
+        err[name] = e
+    assert err["split"] < 4e-3 and err["uniform"] > 0.01, err
 
 
 def _derivative_jump(f, x0, h=1e-6):
@@ -345,16 +373,68 @@ def test_spline_pieces():
     assert val == pytest.approx(math.cos(xm), abs=2e-4)
     # torus values of a table whose nodes hold the direction itself (sign-folded) unfold to
     # the direction: Q = (xi', eta', phi') folded gives back (g * folded) = the true vector
-    nth, nbe = 5, 9
-    Q = np.zeros((nth, nbe, 3))
-    for ith, ibe, d in B.directions(nth, nbe):
-        Q[ith, ibe] = d
-    for ibe in (0, nbe - 1):
-        Q[:, ibe] = Q[0, ibe]
-    T = spline.torus_values(Q)
-    th = 0.5 * math.pi / (nth - 1) * np.arange(T.shape[0])
-    be = -0.5 * math.pi + math.pi / (nbe - 1) * np.arange(T.shape[1])
-    np.testing.assert_allclose(T, spline.direction(th[:, None], be[None, :]), atol=1e-12)
+    for nth, beta in ((5, B.beta_nodes(9)), (5, B.beta_nodes(9, 2))):
+        nbe = beta.size
+        Q = np.zeros((nth, nbe, 3))
+        for ith, ibe, d in B.directions(nth, beta):
+            Q[ith, ibe] = d
+        for ibe in (0, nbe - 1):
+            Q[:, ibe] = Q[0, ibe]
+        T = spline.torus_values(Q, beta)
+        th = 0.5 * math.pi / (nth - 1) * np.arange(T.shape[0])
+        be = spline.torus_knots(beta)
+        np.testing.assert_allclose(T, spline.direction(th[:, None], be[None, :]), atol=1e-12)
+
+
+def test_beta_nodes_split_the_steps_next_to_the_poles():
+    """nbe uniform nodes and pole_split more, evenly in the step next to each pole; symmetric,
+    with beta = 0 and both poles."""
+    b = B.beta_nodes(49, 1)
+    step = math.pi / 48
+    assert b.size == 51 and b[0] == -0.5 * math.pi and b[-1] == 0.5 * math.pi and 0.0 in b
+    np.testing.assert_allclose(b, -b[::-1], atol=1e-15)
+    np.testing.assert_allclose(np.diff(b)[:3], [step / 2, step / 2, step], rtol=1e-12)
+    np.testing.assert_allclose(np.diff(B.beta_nodes(9, 2))[:4], [math.pi / 24] * 3 + [math.pi / 8],
+                               rtol=1e-12)
+    np.testing.assert_array_equal(B.beta_nodes(49), -0.5 * math.pi + step * np.arange(49))
+
+
+def test_nonuniform_bspline_weights_and_periodic_fit():
+    """The kernel's B-spline weights on non-uniform knots are those of the B-spline basis
+    (scipy.interpolate.BSpline.basis_element, Cox-de Boor), on uniform knots the cardinal
+    ones; the periodic interpolant on split knots passes through its nodes and reproduces a
+    trigonometric function to the spline's accuracy; on uniform knots it is the uniform one."""
+    from scipy.interpolate import BSpline
+
+    from wheelrail.exact_table._kernels import _locate, bspline_weights
+
+    kn = np.array([-1.3, -0.4, 0.0, 0.25, 0.9, 1.7, 2.0])
+    for x in (0.0, 0.1, 0.2499):
+        w = bspline_weights(x, *kn[:6])
+        ref = [BSpline.basis_element(kn[j:j + 5], extrapolate=False)(x) for j in range(-1, 3)
+               if j >= 0]
+        assert sum(w) == pytest.approx(1.0, abs=1e-14)
+        np.testing.assert_allclose(w[1:], ref, atol=1e-14)
+    for u in (0.0, 0.3, 0.77):
+        np.testing.assert_allclose(bspline_weights(5 + u, 3, 4, 5, 6, 7, 8), _locate(u, 20)[1:],
+                                   atol=1e-14)
+    n = 24
+    K = 2 * math.pi * np.arange(n) / n
+    np.testing.assert_allclose(spline.periodic_knots_matrix(K, 2 * math.pi),
+                               spline.periodic_matrix(n), atol=1e-12)
+    Ks = np.sort(np.concatenate([K, [0.5 * K[1], 2 * math.pi - 0.5 * K[1]]]))
+    c = spline.periodic_knots_matrix(Ks, 2 * math.pi) @ np.sin(Ks)
+    ext = np.concatenate([Ks[-2:] - 2 * math.pi, Ks, Ks[:3] + 2 * math.pi])
+
+    def val(x):
+        i = int(np.searchsorted(Ks, x, side="right")) - 1
+        w = bspline_weights(x, *ext[i:i + 6])
+        return sum(w[m] * c[(i - 1 + m) % Ks.size] for m in range(4))
+
+    for i, x in enumerate(Ks):
+        assert val(x) == pytest.approx(math.sin(x), abs=1e-12)
+    xs = np.linspace(0.0, 2 * math.pi, 97, endpoint=False)
+    assert max(abs(val(x) - math.sin(x)) for x in xs) < 1e-4
 
 
 #: the table's accuracy aim: |dFx|, |dFy| <= 0.01 mu fn, |dMz| <= 0.02 mu fn sqrt(ab)
@@ -393,16 +473,12 @@ def test_accuracy_on_held_out_cases():
 
 
 @pytest.mark.validate
-@pytest.mark.xfail(strict=True, reason=(
-    "not met on one of the 134 held-out cases at a/b < 0.35: at a/b = 0.051 in deep full sliding "
-    "next to pure spin Fy errs 0.022 mu fn against 80/160, where the 40/80 solve itself is within "
-    "0.001; there full sliding's Fy bends within one beta step of the pole, finer than the "
-    "direction grid (test_full_sliding_fy_bends_within_a_beta_step_near_pure_spin_at_small_ab)"))
 def test_accuracy_at_extreme_elongation():
     """The same aim on the held-out cases at a/b < 0.35 against the exact solver extrapolated
     from 80x80 and 160x160 (the 20/40 extrapolation is not converged there, so the table's nodes
-    below a/b = 0.5 are 40/80 solves; the 40/80 extrapolation is within the aim of 80/160 on all
-    but one of them: bench/bench_exact_table.py elongated_check)."""
+    there are 40/80 solves; bench/bench_exact_table.py elongated_check). Near pure spin in deep
+    full sliding it needs the split beta step at the poles
+    (test_split_pole_step_follows_full_sliding_near_pure_spin)."""
     from bench import bench_exact_table as BT
 
     held = [c for c in BT.held_out_cases() if c[0] / c[1] < BT.AB_ELONGATED]

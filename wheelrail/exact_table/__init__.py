@@ -41,7 +41,7 @@ import numpy as np
 from .. import _checks
 from ..creep import CreepInput, CreepResult, register_method
 from . import _kernels as _k
-from .spline import fit, fit_1d
+from .spline import fit, fit_1d, torus_knots
 
 __all__ = ["ExactTable", "load", "DATA_DIR", "SHIPPED"]
 
@@ -65,6 +65,8 @@ class ExactTable:
         self.nu = float(arrays["nu"])
         self.ab = np.asarray(arrays["ab"], dtype=float)
         self.Q = np.asarray(arrays["Q"], dtype=float)
+        #: the beta nodes (rad, ascending in [-pi/2, pi/2]; build.beta_nodes)
+        self.beta = np.asarray(arrays["beta"], dtype=float)
         self.C = np.asarray(arrays["C"], dtype=float)
         mesh = np.asarray(arrays["mesh"], dtype=int)
         if mesh.shape not in ((), self.ab.shape):
@@ -74,17 +76,20 @@ class ExactTable:
         self.mesh = np.broadcast_to(mesh, self.ab.shape).copy()
         self.info = {k: arrays[k].item() for k in ("missed", "solves", "seconds") if k in arrays}
         nab, nt, nth, nbe, _ = self.Q.shape
-        if self.ab.shape != (nab,) or self.C.shape != (nab, 4) or not np.isfinite(self.Q).all():
+        if self.ab.shape != (nab,) or self.C.shape != (nab, 4) or self.beta.shape != (nbe,) \
+                or not np.isfinite(self.Q).all():
             raise ValueError(f"table {source!r}: inconsistent or non-finite arrays")
         l = np.log(self.ab)
         dl = (l[-1] - l[0]) / (nab - 1)
         if not np.allclose(np.diff(l), dl, rtol=1e-9):
             raise ValueError(f"table {source!r}: a/b nodes must be log-uniform")
-        self.coef = fit(self.Q)
+        self.coef = fit(self.Q, self.beta)
         cs = np.column_stack([self.C[:, 0], self.C[:, 1], np.hypot(self.C[:, 2], self.C[:, 3])])
         self.ccoef = np.ascontiguousarray(fit_1d(cs))
-        self.meta = np.array([self.nu, l[0], dl, nab, nt, nth, nbe], dtype=float)
-        assert self.meta.size == _k.NMETA
+        K = torus_knots(self.beta)
+        knots = np.concatenate([K[-2:] - 2.0 * math.pi, self.beta, K[nbe:nbe + 2]])
+        self.meta = np.concatenate([[self.nu, l[0], dl, nab, nt, nth, nbe], knots])
+        assert self.meta.size == _k.NMETA + nbe + 4
 
     @classmethod
     def from_file(cls, path) -> "ExactTable":

@@ -20,7 +20,10 @@ def main(argv=None) -> int:
                    metavar=("LO", "HI"), help="a/b range")
     b.add_argument("--nt", type=int, default=g["nt"], help="nodes in t = r/(1+r), ends included")
     b.add_argument("--nth", type=int, default=g["nth"], help="theta nodes in [0, pi/2]")
-    b.add_argument("--nbe", type=int, default=g["nbe"], help="beta nodes in [-pi/2, pi/2] (odd)")
+    b.add_argument("--nbe", type=int, default=g["nbe"],
+                   help="uniform beta nodes in [-pi/2, pi/2] (odd)")
+    b.add_argument("--pole-split", type=int, default=g["pole_split"],
+                   help="beta nodes added in the step next to each pole")
     b.add_argument("--mesh", type=int, default=g["mesh"],
                    help="coarse grid n of the n/2n extrapolated exact solves")
     b.add_argument("--fine-below", type=float, default=g["fine_below"],
@@ -34,7 +37,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.cmd == "build":
         arrays = build(a.nu, nab=a.nab, ab_range=tuple(a.ab_range), nt=a.nt, nth=a.nth,
-                       nbe=a.nbe, mesh=a.mesh, fine_below=a.fine_below, fine_mesh=a.fine_mesh,
+                       nbe=a.nbe, pole_split=a.pole_split, mesh=a.mesh, fine_below=a.fine_below, fine_mesh=a.fine_mesh,
                        scheduler=a.scheduler, progress=print)
         save(a.out, arrays)
         print(f"wrote {a.out}: {int(arrays['solves'])} solves in {float(arrays['seconds']):.0f} s, "

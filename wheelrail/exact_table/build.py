@@ -19,13 +19,14 @@ import numpy as np
 from .. import _checks
 from ..linear_theory import creepage_coefficients
 
-#: default grid of the table (module doc of wheelrail.exact_table), the shipped table's; the
-#: nodes at a/b below ``fine_below`` (the ten from 0.05 to 0.473) are solved on ``fine_mesh``
-#: and twice it: there the 20/40 extrapolation is up to 0.044 mu fn off the 80/160 one, the
-#: 40/80 one within the table's aim on all but one of 134 held-out cases
-#: (docs/validation/exact_table.md, "Accuracy")
-DEFAULT_GRID = dict(nab=25, ab_range=(0.05, 20.0), nt=29, nth=17, nbe=49, mesh=20,
-                    fine_below=0.5, fine_mesh=40)
+#: default grid of the table (module doc of wheelrail.exact_table), the shipped table's: ``nbe``
+#: uniform beta nodes (step pi/(nbe - 1)) and ``pole_split`` more in the step next to each pole,
+#: where full sliding's forces bend within a step at small a/b (:func:`beta_nodes`); the nodes at
+#: a/b below ``fine_below`` (the twenty from 0.05 to 5.74) are solved on ``fine_mesh`` and twice
+#: it: there the 20/40 extrapolation is up to 0.044 mu fn (a/b < 0.35) and 0.005 mu fn (along the
+#: study's hunting cycles) off the converged one (docs/validation/exact_table.md, "Accuracy")
+DEFAULT_GRID = dict(nab=25, ab_range=(0.05, 20.0), nt=29, nth=17, nbe=49, pole_split=1, mesh=20,
+                    fine_below=6.0, fine_mesh=40)
 #: size and load of the contact the nodes are solved for (any: the normalised forces depend on
 #: a/b, nu and the scaled creepages only, tests/wheelrail/test_exact_table.py)
 SQRT_AB, FN, MU, E = 5e-3, 60e3, 0.3, 2.1e11
@@ -33,7 +34,7 @@ SQRT_AB, FN, MU, E = 5e-3, 60e3, 0.3, 2.1e11
 #: force change of the last step below 1e-5 mu fn; errors up to 7e-6 mu fn in its study)
 FTOL = 1e-5
 #: file format version of the table's .npz
-FORMAT = 2
+FORMAT = 3
 
 
 def ab_values(nab, ab_range):
@@ -41,15 +42,30 @@ def ab_values(nab, ab_range):
     return np.exp(np.linspace(math.log(lo), math.log(hi), nab))
 
 
-def directions(nth, nbe):
-    """Table nodes (ith, ibe) of the quarter sphere and their unit vectors (xi', eta', phi'):
-    the two poles once (ith = 0), every other beta row at all nth theta."""
+def beta_nodes(nbe: int, pole_split: int = 0) -> np.ndarray:
+    """The beta nodes in [-pi/2, pi/2], ascending: ``nbe`` uniform ones (step pi/(nbe - 1), odd
+    ``nbe`` so that beta = 0 is one) and ``pole_split`` more splitting evenly the step next to
+    each pole. The set is symmetric about 0, as the table's folds need."""
+    step = math.pi / (nbe - 1)
+    be = [-0.5 * math.pi + k * step for k in range(nbe)]
+    for j in range(1, pole_split + 1):
+        h = 0.5 * math.pi - j * step / (pole_split + 1)
+        be += [-h, h]
+    return np.array(sorted(be))
+
+
+def is_pole(be) -> bool:
+    return abs(abs(be) - 0.5 * math.pi) < 1e-12
+
+
+def directions(nth, beta):
+    """Table nodes (ith, ibe) of the quarter sphere and their unit vectors (xi', eta', phi') for
+    ``nth`` uniform theta in [0, pi/2] and the nodes ``beta`` (:func:`beta_nodes`): a pole
+    once (ith = 0), every other beta row at all nth theta."""
     dth = 0.5 * math.pi / (nth - 1)
-    dbe = math.pi / (nbe - 1)
     out = []
-    for ibe in range(nbe):
-        be = -0.5 * math.pi + ibe * dbe
-        for ith in range(1 if ibe in (0, nbe - 1) else nth):
+    for ibe, be in enumerate(np.asarray(beta, dtype=float)):
+        for ith in range(1 if is_pole(be) else nth):
             th = ith * dth
             out.append((ith, ibe, (math.cos(be) * math.cos(th), math.cos(be) * math.sin(th),
                                    math.sin(be))))
@@ -107,9 +123,12 @@ def full_sliding(ab, d, c, n_rho=160, n_psi=640):
 
 
 def ab_nodes(ab: float, nu: float, nt: int, nth: int, nbe: int, mesh: int = 20,
-             progress: Callable[[int, int], None] | None = None) -> dict:
-    """Node values Q (nt, nth, nbe, 3) at one a/b (module doc), the coefficients C (4,), the
-    number of solves and of solves that missed their tolerance, and the wall time."""
+             progress: Callable[[int, int], None] | None = None, pole_split: int = 0,
+             beta=None) -> dict:
+    """Node values Q (nt, nth, nb, 3) at one a/b (module doc) on the nb beta nodes
+    ``beta_nodes(nbe, pole_split)`` (or the given ``beta``: each direction's ramp is solved on
+    its own, so a subset of rows is what a full job computes there), the coefficients C (4,),
+    the number of solves and of solves that missed their tolerance, and the wall time."""
     from ..exact import ExactSolver
 
     t0 = time.perf_counter()
@@ -119,8 +138,9 @@ def ab_nodes(ab: float, nu: float, nt: int, nth: int, nbe: int, mesh: int = 20,
     a, b = SQRT_AB * math.sqrt(ab), SQRT_AB / math.sqrt(ab)
     k = solver.G * a * b / (3.0 * MU * FN)
     cp = spin_coefficient(c[2], c[3])
-    dirs = directions(nth, nbe)
-    Q = np.full((nt, nth, nbe, 3), np.nan)
+    beta = beta_nodes(nbe, pole_split) if beta is None else np.asarray(beta, dtype=float)
+    dirs = directions(nth, beta)
+    Q = np.full((nt, nth, beta.size, 3), np.nan)
     missed = 0
     for n, (ith, ibe, d) in enumerate(dirs):
         res = None
@@ -139,8 +159,9 @@ def ab_nodes(ab: float, nu: float, nt: int, nth: int, nbe: int, mesh: int = 20,
         Q[nt - 1, ith, ibe] = full_sliding(ab, dv, c)
         if progress:
             progress(n + 1, len(dirs))
-    for ibe in (0, nbe - 1):                       # poles: one direction for every theta
-        Q[:, :, ibe] = Q[:, :1, ibe]
+    for ibe in range(beta.size):                   # poles: one direction for every theta
+        if is_pole(beta[ibe]):
+            Q[:, :, ibe] = Q[:, :1, ibe]
     return dict(ab=float(ab), Q=Q, C=np.array(c), solves=len(dirs) * (nt - 2),
                 missed=missed, seconds=time.perf_counter() - t0)
 
@@ -150,14 +171,14 @@ def node_meshes(abv, mesh, fine_below, fine_mesh):
     return np.where(np.asarray(abv) < fine_below, fine_mesh, mesh).astype(int)
 
 
-def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, mesh=None,
-          fine_below=None, fine_mesh=None, scheduler: str | None = None,
+def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, pole_split=None,
+          mesh=None, fine_below=None, fine_mesh=None, scheduler: str | None = None,
           progress: Callable[[str], None] | None = print) -> dict:
     """Arrays of a table for Poisson's ratio ``nu`` (grid defaults :data:`DEFAULT_GRID`); jobs
     (one per a/b node) in this process, or on the Dask cluster at ``scheduler``."""
     g = dict(DEFAULT_GRID)
-    for key, v in dict(nab=nab, ab_range=ab_range, nt=nt, nth=nth, nbe=nbe, mesh=mesh,
-                       fine_below=fine_below, fine_mesh=fine_mesh).items():
+    for key, v in dict(nab=nab, ab_range=ab_range, nt=nt, nth=nth, nbe=nbe, pole_split=pole_split,
+                       mesh=mesh, fine_below=fine_below, fine_mesh=fine_mesh).items():
         if v is not None:
             g[key] = v
     nu = _checks.in_range("nu", nu, 0.0, 0.5, hi_open=True)
@@ -165,6 +186,7 @@ def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, me
     nt = _checks.integer("nt", g["nt"], 4, 200)
     nth = _checks.integer("nth", g["nth"], 3, 200)
     nbe = _checks.integer("nbe", g["nbe"], 5, 401)
+    pole_split = _checks.integer("pole_split", g["pole_split"], 0, 16)
     mesh = _checks.integer("mesh", g["mesh"], 4, 256)
     fine_mesh = _checks.integer("fine_mesh", g["fine_mesh"], 4, 256)
     fine_below = _checks.in_range("fine_below", g["fine_below"], 0.0, 1000.0)
@@ -182,9 +204,9 @@ def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, me
     t0 = time.perf_counter()
     say = progress or (lambda s: None)
     say(f"exact table: nu = {nu}, {nab} a/b in [{lo}, {hi}], nt = {nt}, nth = {nth}, "
-        f"nbe = {nbe}, exact solves extrapolated from {mesh}x{mesh} and {2 * mesh}x{2 * mesh} "
+        f"nbe = {nbe} (+ {pole_split} next to each pole), exact solves extrapolated from {mesh}x{mesh} and {2 * mesh}x{2 * mesh} "
         f"({fine_mesh}/{2 * fine_mesh} at a/b < {fine_below:g}): "
-        f"{nab * len(directions(nth, nbe)) * (nt - 2)} nodes")
+        f"{nab * len(directions(nth, beta_nodes(nbe, pole_split))) * (nt - 2)} nodes")
     results = {}
 
     def done(r):
@@ -197,15 +219,16 @@ def build(nu: float, *, nab=None, ab_range=None, nt=None, nth=None, nbe=None, me
         from distributed import Client, as_completed
 
         with Client(scheduler) as client:
-            futs = [client.submit(ab_nodes, float(v), nu, nt, nth, nbe, int(m), pure=False)
+            futs = [client.submit(ab_nodes, float(v), nu, nt, nth, nbe, int(m), None, pole_split,
+                                  pure=False)
                     for v, m in zip(abv, meshes)]
             for f in as_completed(futs):
                 done(f.result())
     else:
         for v, m in zip(abv, meshes):
-            done(ab_nodes(float(v), nu, nt, nth, nbe, int(m)))
+            done(ab_nodes(float(v), nu, nt, nth, nbe, int(m), pole_split=pole_split))
     rs = [results[float(v)] for v in abv]
-    return dict(format=np.array(FORMAT), nu=np.array(nu), ab=abv,
+    return dict(format=np.array(FORMAT), nu=np.array(nu), ab=abv, beta=beta_nodes(nbe, pole_split),
                 # float32: rounding 6e-8 of the values, far below the solves' accuracy
                 Q=np.stack([r["Q"] for r in rs]).astype(np.float32), C=np.stack([r["C"] for r in rs]),
                 mesh=meshes, missed=np.array(sum(r["missed"] for r in rs)),
