@@ -283,7 +283,8 @@ def _derivative_jump(f, x0, h=1e-6):
 
 def test_c1_across_folds_knots_and_poles(tab):
     """Continuous first derivatives: one-sided derivatives agree across the folds xi = 0 and
-    eta = 0, across a knot in t and in a/b, and through the pure-spin pole (to O(h) of the
+    eta = 0, across a knot in t, in a/b and in beta (the split steps at the poles), and through
+    the pure-spin pole (to O(h) of the
     second derivative, h = 1e-6 of the scaled unit)."""
     fn, mu, sab = 60e3, 0.3, 5e-3
     ab0 = float(tab.ab[12])
@@ -298,7 +299,15 @@ def test_c1_across_folds_knots_and_poles(tab):
                                s[2] / (c[2] * kk * sab), mu, G, NU), aa, bb, fn, mu)
 
     base = np.array([0.0, 0.5, 0.3])
+
+    def along_beta(be, th=0.3, r=0.5):
+        return F(r * np.array([math.cos(be) * math.cos(th), math.cos(be) * math.sin(th),
+                               math.sin(be)]))
+
     checks = [
+        (along_beta, float(tab.beta[1])),                         # beta knot of the split step
+        (along_beta, float(tab.beta[2])),                         # its end, where steps double
+        (along_beta, float(tab.beta[-3])),
         (lambda x: F(base + (x, 0, 0)), 0.0),                     # fold xi' = 0
         (lambda x: F((0.4, x, 0.2)), 0.0),                        # fold eta' = 0 (phi' != 0)
         (lambda x: F((0.4, x, 0.0)), 0.0),                        # fold eta' = 0 (phi' = 0)

@@ -123,8 +123,8 @@ def full_sliding(ab, d, c, n_rho=160, n_psi=640):
 
 
 def ab_nodes(ab: float, nu: float, nt: int, nth: int, nbe: int, mesh: int = 20,
-             progress: Callable[[int, int], None] | None = None, pole_split: int = 0,
-             beta=None) -> dict:
+             progress: Callable[[int, int], None] | None = None,
+             pole_split: int = DEFAULT_GRID["pole_split"], beta=None) -> dict:
     """Node values Q (nt, nth, nb, 3) at one a/b (module doc) on the nb beta nodes
     ``beta_nodes(nbe, pole_split)`` (or the given ``beta``: each direction's ramp is solved on
     its own, so a subset of rows is what a full job computes there), the coefficients C (4,),
