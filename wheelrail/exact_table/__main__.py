@@ -37,7 +37,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.cmd == "build":
         arrays = build(a.nu, nab=a.nab, ab_range=tuple(a.ab_range), nt=a.nt, nth=a.nth,
-                       nbe=a.nbe, pole_split=a.pole_split, mesh=a.mesh, fine_below=a.fine_below, fine_mesh=a.fine_mesh,
+                       nbe=a.nbe, pole_split=a.pole_split, mesh=a.mesh,
+                       fine_below=a.fine_below, fine_mesh=a.fine_mesh,
                        scheduler=a.scheduler, progress=print)
         save(a.out, arrays)
         print(f"wrote {a.out}: {int(arrays['solves'])} solves in {float(arrays['seconds']):.0f} s, "
