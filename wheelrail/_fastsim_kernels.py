@@ -11,7 +11,9 @@ length ``s_j = a sqrt(1 - y_j^2/b^2)`` cut into ``mx`` elements ``dx = 2 s_j/mx`
 live at element centres; the march from one centre to the next integrates the (linear in x)
 slip exactly, the bound is checked at the centre, and the forces are midpoint sums. So the
 adhesion solution is exact in x and the grid error of the linear limit is that of the
-midpoint rule across the strips, O(my^-2) (tests/wheelrail/test_fastsim.py measures it). In
+midpoint rule across the strips, O(my^-2) (tests/wheelrail/test_fastsim.py measures it). The
+totals kernel sums the adhesion zone at a strip's leading edge in closed form instead of
+element by element (parabolic bound; the same tractions to round-off). In
 a slip zone ``march=0`` projects radially onto the bound (Kalker), first order in the element
 size there; ``march=1`` follows the limit of that projection to second order (:func:`_advance`). The
 bound's pressure is scaled so that its discrete integral equals ``fn`` exactly; hence
@@ -29,13 +31,13 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kalker_kernels import cij
+from ._kalker_kernels import cij3
 
 
 @njit(cache=True)
 def flexibilities(a, b, G, nu):
     """L1, L2, L3 of eq. 8: L1 = 8a/(3 G C11), L2 = 8a/(3 G C22), L3 = pi a^2/(4 G sqrt(ab) C23)."""
-    c11, c22, c23, _c33 = cij(a / b, nu)
+    c11, c22, c23 = cij3(a / b, nu)
     L1 = 8.0 * a / (3.0 * G * c11)
     L2 = 8.0 * a / (3.0 * G * c22)
     L3 = math.pi * a * a / (4.0 * G * math.sqrt(a * b) * c23)
@@ -58,7 +60,7 @@ def blended_flexibilities(a, b, fn, xi, eta, phi, mu, G, nu):
     Small creepage keeps Kalker's three values (the linear theory); at three times the
     saturation creepage one flexibility remains, so that full sliding opposes the rigid slip."""
     L1, L2, L3 = flexibilities(a, b, G, nu)
-    c11, c22, _c23, _c33 = cij(a / b, nu)
+    c11, c22, _c23 = cij3(a / b, nu)
     psi = phi * (3.0 * math.pi * a / 32.0)
     num = xi * xi + eta * eta + psi * psi
     den = xi * xi / L1 + eta * eta / L2 + psi * psi / L3
@@ -201,6 +203,68 @@ def _pair_setup(j, a, b, dy, mx, gx, gsx, gy, gsy):
     return yj, qy, s, dx, -(gx + gsx * yj) * dx, -(gx - gsx * yj) * dx, -gy * dx, -gsy * dx
 
 
+@njit(cache=True, inline="always", fastmath=True)
+def _adhesion_lead(A, gy, gsy, k, s, dx, mx):
+    """Number of leading elements of a strip that adhere, from the adhesion solution in closed
+    form (parabolic bound): less one, so the march itself tests the last of them.
+
+    Before the first slip the march's tractions are exact integrals of the rigid slip (module
+    docstring): with ``u = s - x`` and ``v = s + x``, ``px = -A u`` (``A`` the strip's
+    ``dp_x/dx``), ``py = -u (gy + gsy v / 2)``, and the bound is ``k u v``
+    (``k = gmax / a^2``). An element adheres when ``|p| <= g``, i.e. (dividing by ``u^2``)
+    ``F(v) = (k^2 - gsy^2/4) v^2 - gy gsy v - (A^2 + gy^2) >= 0``. F(0) <= 0, so for a
+    positive leading coefficient the elements adhere exactly while ``v >= v+``, F's positive
+    root, and ``v = 2s - (i + 1/2) dx`` falls along the march. Otherwise 0: the march tests
+    every element."""
+    al = k * k - 0.25 * gsy * gsy
+    if not al > 0.0:
+        return 0
+    be = gy * gsy
+    ga = A * A + gy * gy
+    rd = math.sqrt(be * be + 4.0 * al * ga)
+    vp = (be + rd) / (2.0 * al) if be >= 0.0 else 2.0 * ga / (rd - be)
+    m = min(math.floor((2.0 * s - vp) / dx + 0.5), float(mx))
+    if not m > 1.0:
+        return 0
+    return int(m) - 1
+
+
+@njit(cache=True, inline="always", fastmath=True)
+def _pair_lead(bound, gx, gsx, gy, gsy, k, y, s, dx, mx):
+    """Leading elements the strips y and -y both adhere on (:func:`_adhesion_lead`); 0 for
+    the elliptic bound, whose march tests every element."""
+    if bound != 0:
+        return 0
+    return min(_adhesion_lead(gx + gsx * y, gy, gsy, k, s, dx, mx),
+               _adhesion_lead(gx - gsx * y, gy, gsy, k, s, dx, mx))
+
+
+@njit(cache=True, inline="always", fastmath=True)
+def _lead_bound(n, s, dx, qy, ia2, gmax):
+    """The parabolic bound at element n - 1 (0 before the first element)."""
+    if n <= 0:
+        return 0.0
+    x = s - (n - 0.5) * dx
+    return gmax * (qy - x * x * ia2)
+
+
+@njit(cache=True, inline="always", fastmath=True)
+def _lead_sums(n, A, gy, gsy, s, dx):
+    """The adhesion solution's sums over a strip's first ``n`` elements (centres
+    ``u_i = s - x_i = (i + 1/2) dx``) and its traction at element ``n - 1``: (sum px,
+    sum py, sum x py, px, py); :func:`_adhesion_lead` gives the formulas."""
+    if n == 0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    u1 = dx * n * n / 2.0                                    # sum u_i
+    u2 = dx * dx * (n * n * n / 3.0 - n / 12.0)              # sum u_i^2
+    u3 = dx * dx * dx * (n * n * n * n / 4.0 - n * n / 8.0)  # sum u_i^3
+    c = gy + gsy * s
+    spy = -c * u1 + 0.5 * gsy * u2
+    sxpy = s * spy + c * u2 - 0.5 * gsy * u3
+    u = (n - 0.5) * dx
+    return -A * u1, spy, sxpy, -A * u, -c * u + 0.5 * gsy * u * u
+
+
 @njit(cache=True, fastmath=True)
 def fastsim_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex):
     """FASTSIM totals (fx, fy, mz) with Kalker's radial projection in slip (the simulation's
@@ -221,11 +285,14 @@ def fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex,
 @njit(cache=True, fastmath=True, inline="always")
 def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
     """FASTSIM totals (fx, fy, mz), rail on wheel, slip march ``march`` (:func:`_advance`);
-    allocates nothing. Same arithmetic as
-    :func:`fastsim_map` (tests hold them equal). Strips y and -y share their half-length and
-    element size, so they are marched together, and two such pairs per loop: four independent
-    dependency chains (the projection's sqrt and division are long-latency), 1.3x faster than
-    one pair at 20x20 (bench_fastsim, measured side by side)."""
+    allocates nothing. The tractions of :func:`fastsim_map` (tests hold the two equal to
+    round-off). With the parabolic bound each strip's leading adhesion zone is summed in
+    closed form (:func:`_adhesion_lead`, :func:`_lead_sums`) and the march starts at its last
+    element: on the study scenes' own contacts 60-80 % of the elements adhere from the leading
+    edge. Strips y and -y share their half-length and element size, so they are marched
+    together, and two such pairs per loop: four independent dependency chains (the
+    projection's sqrt and division are long-latency), 1.3x faster than one pair at 20x20
+    (bench_fastsim, measured side by side)."""
     if fn <= 0.0 or mu <= 0.0:
         # without load or friction nothing is transmitted
         return 0.0, 0.0, 0.0
@@ -245,20 +312,27 @@ def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
         k = j + 1 if two else j
         yj, qy, s, dx, dpxa, dpxb, dpy0, dpy1 = _pair_setup(j, a, b, dy, mx, gx, gsx, gy, gsy)
         yk, qk, sk, dxk, epxa, epxb, epy0, epy1 = _pair_setup(k, a, b, dy, mx, gx, gsx, gy, gsy)
-        pxa = pya = pxb = pyb = 0.0
-        rxa = rya = rxb = ryb = 0.0
-        sxa = sya = sxb = syb = sxy = 0.0
-        txa = tya = txb = tyb = txy = 0.0
-        ga = gk = 0.0
-        for i in range(mx):
-            x, pxa, pya, pxb, pyb, ga = _pair_step(i, s, dx, qy, ia2, gmax, bound, dpxa, dpxb, dpy0,
-                                                   dpy1, pxa, pya, pxb, pyb, ga, march)
-            sxa += pxa
-            sya += pya
-            sxb += pxb
-            syb += pyb
-            sxy += x * (pya + pyb)
-            if two:
+        # each pair's leading adhesion in closed form (parabolic bound), then the march
+        i0 = _pair_lead(bound, gx, gsx, gy, gsy, gmax * ia2, yj, s, dx, mx)
+        i1 = _pair_lead(bound, gx, gsx, gy, gsy, gmax * ia2, yk, sk, dxk, mx) if two else mx
+        sxa, sya, sxy, pxa, pya = _lead_sums(i0, gx + gsx * yj, gy, gsy, s, dx)
+        sxb, syb, _sxy, pxb, pyb = _lead_sums(i0, gx - gsx * yj, gy, gsy, s, dx)
+        sxy += _sxy
+        txa, tya, txy, rxa, rya = _lead_sums(i1, gx + gsx * yk, gy, gsy, sk, dxk)
+        txb, tyb, _txy, rxb, ryb = _lead_sums(i1, gx - gsx * yk, gy, gsy, sk, dxk)
+        txy += _txy
+        ga = _lead_bound(i0, s, dx, qy, ia2, gmax)
+        gk = _lead_bound(i1, sk, dxk, qk, ia2, gmax)
+        for i in range(min(i0, i1), mx):
+            if i >= i0:
+                x, pxa, pya, pxb, pyb, ga = _pair_step(i, s, dx, qy, ia2, gmax, bound, dpxa, dpxb,
+                                                       dpy0, dpy1, pxa, pya, pxb, pyb, ga, march)
+                sxa += pxa
+                sya += pya
+                sxb += pxb
+                syb += pyb
+                sxy += x * (pya + pyb)
+            if i >= i1:
                 xk, rxa, rya, rxb, ryb, gk = _pair_step(i, sk, dxk, qk, ia2, gmax, bound, epxa, epxb,
                                                         epy0, epy1, rxa, rya, rxb, ryb, gk, march)
                 txa += rxa

@@ -50,18 +50,30 @@ T_MAX = float(KNOTS[-1])
 
 
 @njit(cache=True)
-def _table_at(t, n, c):
-    """Spline value C_c(t = ln a/b) for the n-th tabulated nu."""
+def _interval(t):
+    """Index k of the spline interval [KNOTS[k], KNOTS[k+1]] that holds t (clamped)."""
     k = KNOTS.size - 2
     for i in range(KNOTS.size - 1):
         if t <= KNOTS[i + 1]:
             k = i
             break
-    d = t - KNOTS[k]
+    return k
+
+
+@njit(cache=True, inline="always")
+def _spline_at(d, k, n, c):
+    """exp of the spline of ln C_c, tabulated nu number n, at t = KNOTS[k] + d."""
     s = SPLINE_COEF[n, c, 0, k]
     for p in range(1, 4):
         s = s * d + SPLINE_COEF[n, c, p, k]
     return math.exp(s)
+
+
+@njit(cache=True)
+def _table_at(t, n, c):
+    """Spline value C_c(t = ln a/b) for the n-th tabulated nu."""
+    k = _interval(t)
+    return _spline_at(t - KNOTS[k], k, n, c)
 
 
 @njit(cache=True)
@@ -132,8 +144,24 @@ def coefficient(a_over_b, nu, c):
 @njit(cache=True)
 def cij(a_over_b, nu):
     """(C11, C22, C23, C33) of Kalker's linear theory at a/b and Poisson's ratio nu."""
-    return (coefficient(a_over_b, nu, 0), coefficient(a_over_b, nu, 1),
-            coefficient(a_over_b, nu, 2), coefficient(a_over_b, nu, 3))
+    c11, c22, c23 = cij3(a_over_b, nu)
+    return c11, c22, c23, coefficient(a_over_b, nu, 3)
+
+
+@njit(cache=True)
+def cij3(a_over_b, nu):
+    """(C11, C22, C23) at a/b and nu: :func:`coefficient`'s formulas, with the logarithm and
+    the spline interval found once for the three inside the table (FASTSIM's flexibilities
+    need no C33)."""
+    t = math.log(a_over_b)
+    if t < T_MIN or t > T_MAX:
+        return (coefficient(a_over_b, nu, 0), coefficient(a_over_b, nu, 1),
+                coefficient(a_over_b, nu, 2))
+    k = _interval(t)
+    d = t - KNOTS[k]
+    return (_nu_interp(_spline_at(d, k, 0, 0), _spline_at(d, k, 1, 0), _spline_at(d, k, 2, 0), nu, True),
+            _nu_interp(_spline_at(d, k, 0, 1), _spline_at(d, k, 1, 1), _spline_at(d, k, 2, 1), nu, True),
+            _nu_interp(_spline_at(d, k, 0, 2), _spline_at(d, k, 1, 2), _spline_at(d, k, 2, 2), nu, True))
 
 
 @njit(cache=True)

@@ -157,3 +157,59 @@ def test_batch_equals_loop():
         assert (r.fx, r.fy, r.mz) == tuple(out[k])
     with pytest.raises(ValueError, match="fn"):
         fastsim_batch(a, b, -fn, xi, eta, phi, mu=0.3)
+
+
+def _leading_stick(stick):
+    """Per strip (column), the number of elements from the leading edge that adhere."""
+    lead = np.zeros(stick.shape[1], dtype=int)
+    for j in range(stick.shape[1]):
+        while lead[j] < stick.shape[0] and stick[lead[j], j]:
+            lead[j] += 1
+    return lead
+
+
+def _random_cases(n, seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        ab = math.exp(rng.uniform(-3.0, 3.0))
+        a = 5e-3 * math.sqrt(ab)
+        scale = 10.0 ** rng.uniform(-6.0, -1.5)
+        xi, eta = rng.normal(0.0, scale, 2) * (rng.random(2) > 0.1)
+        phi = rng.normal(0.0, scale) * 10.0 ** rng.uniform(0.0, 3.0)
+        yield a, a / ab, rng.uniform(1e3, 1e5), xi, eta, phi, rng.uniform(0.1, 0.5)
+
+
+def test_closed_form_adhesion_lead_is_the_march_s_own():
+    # The totals path takes each strip's leading adhesion zone in closed form (the roots of
+    # _adhesion_lead's quadratic) and marches from its last element on; the map path marches
+    # every element. The lead must never pass an element the march would let slip, and lose
+    # at most the one element it leaves to the march: against the map's stick flags, strip by
+    # strip, on random patches from adhesion to full slip.
+    mx, my = 20, 20
+    for a, b, fn, xi, eta, phi, mu in _random_cases(3000, 11):
+        arrs = [np.empty((mx, my)) for _ in range(5)] + [np.empty((mx, my), dtype=bool)]
+        fk.fastsim_map(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, 0, 0, *arrs)
+        stick = _leading_stick(arrs[5])
+        gx, gsx, gy, gsy = fk._slip_gains(a, b, fn, xi, eta, phi, mu, G, NU, 0)
+        k = fk._bound_scale(a, b, fn, mu, mx, my, 0) / a ** 2
+        dy = 2 * b / my
+        for j in range(my):
+            y = -b + (j + 0.5) * dy
+            s = a * math.sqrt(1 - (y / b) ** 2)
+            lead = fk._adhesion_lead(gx + gsx * y, gy, gsy, k, s, 2 * s / mx, mx)
+            assert lead <= stick[j], (a, b, xi, eta, phi, j)
+            if 0 < stick[j] < mx and stick[j] > 1:
+                assert lead >= stick[j] - 1 or lead == 0 and gsy * gsy / 4 >= k * k
+
+
+@pytest.mark.parametrize("grid", [(20, 20), (7, 9), (1, 1), (40, 3), (3, 40)])
+@pytest.mark.parametrize("march", [0, 1])
+def test_closed_form_lead_totals_equal_the_element_march(grid, march):
+    # the totals (closed-form lead, then the march) against the map (every element marched):
+    # equal to round-off on random patches, parabolic bound
+    mx, my = grid
+    for a, b, fn, xi, eta, phi, mu in _random_cases(500, 12):
+        t = fk.fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, 0, 0, march)
+        arrs = [np.empty((mx, my)) for _ in range(5)] + [np.empty((mx, my), dtype=bool)]
+        m = fk.fastsim_map_m(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, 0, 0, march, *arrs)
+        assert np.max(np.abs(np.subtract(t, m))) <= 1e-12 * mu * fn

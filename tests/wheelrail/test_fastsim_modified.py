@@ -29,7 +29,7 @@ def test_blending_weights():
     # w = min(1, f/3), f = |creepage| / |full-sliding creepage of the linear theory|
     L = np.array(fk.flexibilities(A, B, G, NU))
     assert np.allclose(fk.blended_flexibilities(A, B, FN, 0.0, 0.0, 0.0, MU, G, NU), L)
-    c11, c22, _, _ = fk.cij(A / B, NU)
+    c11, c22, _ = fk.cij3(A / B, NU)
     xc, ec = MU * FN / (G * A * B * c11), MU * FN / (G * A * B * c22)
     xi = 3.0 * math.hypot(xc, ec)                     # f = 3: one combined flexibility
     Lb = fk.blended_flexibilities(A, B, FN, xi, 0.0, 0.0, MU, G, NU)

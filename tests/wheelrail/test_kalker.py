@@ -106,3 +106,15 @@ def test_table_entries_against_an_independent_copy():
         assert G_ROWS[i] == pytest.approx(g)
         for c, row in enumerate(coefs):
             assert tuple(tab[i, c, :]) == pytest.approx(row, abs=1e-12), (case, g, c)
+
+
+def test_cij3_is_cij_without_c33():
+    # cij3 shares the logarithm and the spline interval between C11, C22, C23: the same
+    # formulas, so coefficient()'s values to rounding (the compiler may order the operations
+    # differently), inside and outside the table
+    from wheelrail import _kalker_kernels as kk
+    for g in np.exp(np.linspace(np.log(0.01), np.log(100.0), 997)):
+        for nu in (0.0, 0.28, 0.5):
+            ref = tuple(kk.coefficient(g, nu, c) for c in range(4))
+            assert kk.cij3(g, nu) == pytest.approx(ref[:3], rel=1e-15, abs=0)
+            assert kk.cij(g, nu) == pytest.approx(ref, rel=1e-15, abs=0)
