@@ -102,11 +102,30 @@ def _bound_at(x, y, a, b, bound):
     return q if bound == 0 else math.sqrt(q)
 
 
+def _strip_sums(n):
+    """``S[my] = sum_j (1 - y_j^2/b^2)^(3/2)`` over the centres of ``my`` equal strips, for
+    my < n: the parabolic bound's integral is ``(4/3) a dy S (1 + 1/(2 mx^2))``."""
+    out = np.zeros(n)
+    for my in range(1, n):
+        y = -1.0 + (np.arange(my) + 0.5) * (2.0 / my)
+        out[my] = np.sum((1.0 - y * y) ** 1.5)
+    return out
+
+
+_NSTRIP_SUMS = 1025
+STRIP_SUMS = _strip_sums(_NSTRIP_SUMS)
+
+
 @njit(cache=True)
 def _bound_scale(a, b, fn, mu, mx, my, bound):
     """mu * peak bound pressure, scaled so that the discrete (midpoint) integral of the bound
     over all elements is mu * fn."""
     dy = 2.0 * b / my
+    if bound == 0 and my < _NSTRIP_SUMS:
+        # midpoint rule of (s^2 - x^2)/a^2 on mx elements, closed form (below), summed over
+        # the strips with s = a sqrt(q_y): a q_y^(3/2) each, the sum tabulated per strip count
+        total = dy * (4.0 / 3.0) * a * STRIP_SUMS[my] * (1.0 + 0.5 / (mx * mx))
+        return mu * fn / total if total > 0.0 else 0.0
     total = 0.0
     for j in range(my):
         yj = -b + (j + 0.5) * dy
@@ -203,8 +222,8 @@ def _pair_setup(j, a, b, dy, mx, gx, gsx, gy, gsy):
     return yj, qy, s, dx, -(gx + gsx * yj) * dx, -(gx - gsx * yj) * dx, -gy * dx, -gsy * dx
 
 
-@njit(cache=True, inline="always", fastmath=True)
-def _adhesion_lead(A, gy, gsy, k, s, dx, mx):
+@njit(cache=True)   # strict arithmetic: the totals must not depend on the caller
+def _adhesion_lead(A, gy, be, al, h2al, s, idx, mx):
     """Number of leading elements of a strip that adhere, from the adhesion solution in closed
     form (parabolic bound): less one, so the march itself tests the last of them.
 
@@ -212,34 +231,33 @@ def _adhesion_lead(A, gy, gsy, k, s, dx, mx):
     docstring): with ``u = s - x`` and ``v = s + x``, ``px = -A u`` (``A`` the strip's
     ``dp_x/dx``), ``py = -u (gy + gsy v / 2)``, and the bound is ``k u v``
     (``k = gmax / a^2``). An element adheres when ``|p| <= g``, i.e. (dividing by ``u^2``)
-    ``F(v) = (k^2 - gsy^2/4) v^2 - gy gsy v - (A^2 + gy^2) >= 0``. F(0) <= 0, so for a
-    positive leading coefficient the elements adhere exactly while ``v >= v+``, F's positive
-    root, and ``v = 2s - (i + 1/2) dx`` falls along the march. Otherwise 0: the march tests
-    every element."""
-    al = k * k - 0.25 * gsy * gsy
+    ``F(v) = al v^2 - be v - (A^2 + gy^2) >= 0`` with ``al = k^2 - gsy^2/4``, ``be = gy gsy``
+    (the same for every strip; ``h2al = 1 / (2 al)``). F(0) <= 0, so for a positive ``al`` the
+    elements adhere exactly while ``v >= v+``, F's positive root, and ``v = 2s - (i + 1/2) dx``
+    falls along the march (``idx = 1 / dx``). Otherwise 0: the march tests every element."""
     if not al > 0.0:
         return 0
-    be = gy * gsy
     ga = A * A + gy * gy
     rd = math.sqrt(be * be + 4.0 * al * ga)
-    vp = (be + rd) / (2.0 * al) if be >= 0.0 else 2.0 * ga / (rd - be)
-    m = min(math.floor((2.0 * s - vp) / dx + 0.5), float(mx))
+    vp = (be + rd) * h2al if be >= 0.0 else 2.0 * ga / (rd - be)
+    m = min(math.floor((2.0 * s - vp) * idx + 0.5), float(mx))
     if not m > 1.0:
         return 0
     return int(m) - 1
 
 
-@njit(cache=True, inline="always", fastmath=True)
-def _pair_lead(bound, gx, gsx, gy, gsy, k, y, s, dx, mx):
+@njit(cache=True)   # strict arithmetic: the totals must not depend on the caller
+def _pair_lead(bound, gx, gsx, gy, be, al, h2al, y, s, mx):
     """Leading elements the strips y and -y both adhere on (:func:`_adhesion_lead`); 0 for
     the elliptic bound, whose march tests every element."""
-    if bound != 0:
+    if bound != 0 or not al > 0.0:
         return 0
-    return min(_adhesion_lead(gx + gsx * y, gy, gsy, k, s, dx, mx),
-               _adhesion_lead(gx - gsx * y, gy, gsy, k, s, dx, mx))
+    idx = 0.5 * mx / s
+    return min(_adhesion_lead(gx + gsx * y, gy, be, al, h2al, s, idx, mx),
+               _adhesion_lead(gx - gsx * y, gy, be, al, h2al, s, idx, mx))
 
 
-@njit(cache=True, inline="always", fastmath=True)
+@njit(cache=True)   # strict arithmetic: the totals must not depend on the caller
 def _lead_bound(n, s, dx, qy, ia2, gmax):
     """The parabolic bound at element n - 1 (0 before the first element)."""
     if n <= 0:
@@ -248,7 +266,7 @@ def _lead_bound(n, s, dx, qy, ia2, gmax):
     return gmax * (qy - x * x * ia2)
 
 
-@njit(cache=True, inline="always", fastmath=True)
+@njit(cache=True)   # strict arithmetic: the totals must not depend on the caller
 def _lead_sums(n, A, gy, gsy, s, dx):
     """The adhesion solution's sums over a strip's first ``n`` elements (centres
     ``u_i = s - x_i = (i + 1/2) dx``) and its traction at element ``n - 1``: (sum px,
@@ -300,6 +318,11 @@ def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
     gmax = _bound_scale(a, b, fn, mu, mx, my, bound)
     dy = 2.0 * b / my
     ia2 = 1.0 / (a * a)
+    # the closed-form lead's coefficients, common to all strips (_adhesion_lead)
+    k = gmax * ia2
+    al = k * k - 0.25 * gsy * gsy
+    be = gy * gsy
+    h2al = 0.5 / al if al > 0.0 else 0.0
     fx = 0.0
     fy = 0.0
     mz = 0.0
@@ -313,8 +336,8 @@ def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
         yj, qy, s, dx, dpxa, dpxb, dpy0, dpy1 = _pair_setup(j, a, b, dy, mx, gx, gsx, gy, gsy)
         yk, qk, sk, dxk, epxa, epxb, epy0, epy1 = _pair_setup(k, a, b, dy, mx, gx, gsx, gy, gsy)
         # each pair's leading adhesion in closed form (parabolic bound), then the march
-        i0 = _pair_lead(bound, gx, gsx, gy, gsy, gmax * ia2, yj, s, dx, mx)
-        i1 = _pair_lead(bound, gx, gsx, gy, gsy, gmax * ia2, yk, sk, dxk, mx) if two else mx
+        i0 = _pair_lead(bound, gx, gsx, gy, be, al, h2al, yj, s, mx)
+        i1 = _pair_lead(bound, gx, gsx, gy, be, al, h2al, yk, sk, mx) if two else mx
         sxa, sya, sxy, pxa, pya = _lead_sums(i0, gx + gsx * yj, gy, gsy, s, dx)
         sxb, syb, _sxy, pxb, pyb = _lead_sums(i0, gx - gsx * yj, gy, gsy, s, dx)
         sxy += _sxy

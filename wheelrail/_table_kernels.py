@@ -97,8 +97,12 @@ def penetration(s, gap, gamma, yw, zw, z0, roll0, z, roll):
     Valid for |dz|, |droll * l0| small against the profile curvature radii (micrometres to
     a fraction of a millimetre: the elastic approach), which is what the force law needs.
     """
-    c = math.cos(gamma)
-    sn = math.sin(gamma)
+    return penetration_cs(s, gap, math.cos(gamma), math.sin(gamma), yw, zw, z0, roll0, z, roll)
+
+
+@njit(cache=True, inline="always")
+def penetration_cs(s, gap, c, sn, yw, zw, z0, roll0, z, roll):
+    """:func:`penetration` with the contact angle given by its cosine ``c`` and sine ``sn``."""
     ny = -sn if s == 0 else sn
     dth = roll - roll0
     dz = z - z0
@@ -127,6 +131,13 @@ def yaw_lead(s, r, gamma, roll, psi):
     CONTACT's XCP in the Manchester benchmark) to 0.2 um at 0.5 mrad, and the whole shift to
     2 % + 20 um up to 20 mrad (tests/wheelrail/test_tables.py).
     """
+    return yaw_lead_cs(s, r, math.cos(gamma), math.sin(gamma), math.cos(roll), math.sin(roll), psi)
+
+
+@njit(cache=True, inline="always")
+def yaw_lead_cs(s, r, cg, sg, cr, sr, psi):
+    """:func:`yaw_lead` from the cosines and sines of the contact angle (``cg``, ``sg``) and of
+    the roll (``cr``, ``sr``): ``cos(gamma -+ roll) = cg cr +- sg sr``."""
     if s == 0:
-        return r * math.sin(gamma) / math.cos(gamma - roll) * psi
-    return -r * math.sin(gamma) / math.cos(gamma + roll) * psi
+        return r * sg / (cg * cr + sg * sr) * psi
+    return -r * sg / (cg * cr - sg * sr) * psi

@@ -4,7 +4,8 @@ kernels (a simulator's force callback, benchmarks), and the one table of creep-f
 Contact table (:mod:`wheelrail.tables`): the field indices ``F_*`` of a tabulated contact point
 and ``P_*`` of the rigid-contact pose, :func:`lookup` (interpolation at a lateral displacement),
 :func:`penetration` (normal approach of an actual pose against the rigid-contact pose) and
-:func:`yaw_lead`.
+:func:`yaw_lead`, each also from the angles' cosines and sines (:func:`penetration_cs`,
+:func:`yaw_lead_cs`).
 
 Normal contact: :func:`hertz_ab` (Hertz semi-axes and approach), :func:`hertz_curvatures`.
 
@@ -34,7 +35,7 @@ from ._kalker_kernels import linear_totals
 from ._polach_kernels import polach_totals
 from ._table_kernels import (F_A, F_B, F_BRANCH, F_DR, F_GAMMA, F_GAP, F_YR, F_YW, F_ZR, F_ZW,
                              GAP_ABSENT, GAP_PRESENT, GAP_TOUCH, NFIELD, NPOSE, P_ROLL0, P_Z0,
-                             lookup, penetration, yaw_lead)
+                             lookup, penetration, penetration_cs, yaw_lead, yaw_lead_cs)
 from .exact._hertz_contact import (TOTALS_MEMORY, exact_totals, exact_totals_ws, hertz_grid,
                                    solve_hertz_nb)
 from .exact._influence_kernels import kernel_tables
@@ -102,7 +103,8 @@ __all__ = ["CreepMethod", "CREEP_METHODS", "METHOD_IDS", "METHOD_NAMES", "CONTAC
            "M_POLACH", "M_FASTRIP", "FASTSIM_MODIFIED_CODES",
            "F_A", "F_B", "F_BRANCH", "F_DR", "F_GAMMA", "F_GAP", "F_YR", "F_YW", "F_ZR", "F_ZW",
            "GAP_ABSENT", "GAP_PRESENT", "GAP_TOUCH",
-           "NFIELD", "NPOSE", "P_ROLL0", "P_Z0", "lookup", "penetration", "yaw_lead",
+           "NFIELD", "NPOSE", "P_ROLL0", "P_Z0", "lookup", "penetration", "penetration_cs", "yaw_lead",
+           "yaw_lead_cs",
            "hertz_ab", "hertz_curvatures", "linear_totals", "fastsim_totals", "fastsim_totals_march", "polach_totals",
            "fastrip_totals",
            "TOTALS_MEMORY", "exact_totals", "exact_totals_ws", "workspace_shape", "new_workspace",

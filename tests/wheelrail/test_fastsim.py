@@ -196,7 +196,9 @@ def test_closed_form_adhesion_lead_is_the_march_s_own():
         for j in range(my):
             y = -b + (j + 0.5) * dy
             s = a * math.sqrt(1 - (y / b) ** 2)
-            lead = fk._adhesion_lead(gx + gsx * y, gy, gsy, k, s, 2 * s / mx, mx)
+            al = k * k - gsy * gsy / 4
+            lead = fk._adhesion_lead(gx + gsx * y, gy, gy * gsy, al, 0.5 / al if al > 0 else 0.0,
+                                     s, mx / (2 * s), mx)
             assert lead <= stick[j], (a, b, xi, eta, phi, j)
             if 0 < stick[j] < mx and stick[j] > 1:
                 assert lead >= stick[j] - 1 or lead == 0 and gsy * gsy / 4 >= k * k
@@ -213,3 +215,17 @@ def test_closed_form_lead_totals_equal_the_element_march(grid, march):
         arrs = [np.empty((mx, my)) for _ in range(5)] + [np.empty((mx, my), dtype=bool)]
         m = fk.fastsim_map_m(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, 0, 0, march, *arrs)
         assert np.max(np.abs(np.subtract(t, m))) <= 1e-12 * mu * fn
+
+
+@pytest.mark.parametrize("mx,my", [(20, 20), (1, 1), (7, 2), (3, 1024), (5, 1100)])
+def test_bound_scale_strip_sums_equal_the_strip_loop(mx, my):
+    # the parabolic bound's integral from the tabulated strip sums (my < 1025) against the
+    # sum of each strip's closed form; both must integrate the bound to fn on the grid
+    a, b = 0.006, 0.004
+    dy = 2 * b / my
+    total = 0.0
+    for j in range(my):
+        y = -b + (j + 0.5) * dy
+        s = a * math.sqrt(1 - (y / b) ** 2)
+        total += dy * (4 / 3) * s ** 3 / a ** 2 * (1 + 0.5 / mx ** 2)
+    assert fk._bound_scale(a, b, FN, MU, mx, my, 0) == pytest.approx(MU * FN / total, rel=1e-13)
