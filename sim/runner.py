@@ -139,6 +139,8 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
     w_static = sim.info.total_mass * builder.G / (2 * nws)
     vmax = 50.0 * max(V / sim.table.r0, 10.0)
     complete = 0
+    ud = d.userdata
+    badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
     try:
         while True:
             # log the current state (the kernels are re-run at this state for the contact outputs)
@@ -149,20 +151,25 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
                 buf.body_quat, lifted_w)
             bar(d.time - t_start)
             complete = i + 1             # row i fully logged
-            # status checks
-            fail = coupling.failure(d.userdata)
-            if fail is not None:
+            # status checks; a sample with nothing flagged (the usual case) skips them: each
+            # branch below needs a flag, an outside wheelset, a lift or a MuJoCo warning
+            quiet = (health == 0 and nout == 0 and lift_count == 0 and ud[coupling.H_FAIL] <= 0.0
+                     and ud[coupling.H_STATUS] <= 0.0 and badqacc.number == 0)
+            fail = None if quiet else coupling.failure(ud)
+            if quiet:
+                pass
+            elif fail is not None:
                 status, why = "diverged", _failure_reason(fail, d.time, dt)
             elif health & series.NONFINITE:
                 status, why = "diverged", f"{NUMERICAL}: non-finite state at t = {d.time:.4f} s"
-            elif d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            elif badqacc.number > 0:
                 status, why = "diverged", f"{NUMERICAL}: MuJoCo bad acceleration (mjWARN_BADQACC) at t = {d.time:.4f} s"
             elif health & series.TOO_FAST:
                 status, why = "diverged", f"{NUMERICAL}: velocity beyond physical bounds at t = {d.time:.4f} s"
             elif health & series.FN_EXPLOSION:
                 status, why = ("diverged", f"{NUMERICAL}: a normal force exceeds 10x the static wheel load at "
                                f"t = {d.time:.4f} s (a force explosion: numerical instability, or an impact)")
-            elif nout > 0 or d.userdata[coupling.H_STATUS] > 0:   # now, or at any step since the last log
+            elif nout > 0 or ud[coupling.H_STATUS] > 0:   # now, or at any step since the last log
                 if lift_count > 0 and float(np.nanmax(lift_y0)) < clearance:
                     # off both rails at the last logs, its lift begun inside the flange clearance: it
                     # was thrown off the table without climbing a flange (a blow-up, _lift_status)
@@ -265,6 +272,7 @@ def summarize(sim: Sim, ser: dict, status: str, why: str, wall: float) -> dict:
     summary = {
         "scenario": scn.name,
         "scene": {"vehicle": scn.options.vehicle, "spin": scn.options.spin,
+                  "spin_inertia_scale": scn.options.spin_inertia_scale,
                   "vertical": scn.options.vertical, "suspension": scn.options.suspension,
                   "link_friction": scn.options.link_friction,
                   "spring_friction": scn.options.spring_friction, "profiles": scn.profiles,

@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from sim import coupling
+from sim.coupling.kernel import memo_store
 from sim import suspension as _susp
 
 CONTACT_FIELDS = ("a", "b", "fn", "xi", "eta", "phi", "fx", "fy", "mz", "gamma", "r", "yr", "delta")
@@ -24,7 +25,7 @@ HIDDEN_FIELDS = CONTACT_FIELDS     # the hidden third point logs what the slots 
 SCALARS = ("t", "V", "wheelset_y0", "wheelset_y1", "wheelset_yaw0", "wheelset_yaw1",
            "carbody_y", "carbody_yaw")
 #: bits of the health word :func:`log_sample` returns
-NONFINITE, TOO_FAST, FN_EXPLOSION = 1, 2, 4
+NONFINITE, TOO_FAST, FN_EXPLOSION, LIFTED = 1, 2, 4, 8
 
 _FIDX = np.array([coupling.OUT_FIELDS.index(f) for f in CONTACT_FIELDS], dtype=np.int64)
 
@@ -71,13 +72,16 @@ def _yaw(q0, q1, q2, q3):
 
 @njit(cache=True)
 def _evaluate(qpos, qvel, act, ud):
-    """The wheel-rail kernel (and the suspension elements') at this state; returns the number
-    of wheelsets outside their contact table (as :func:`sim.coupling.evaluate`)."""
+    """The wheel-rail kernel (and the suspension elements') at this state, kept for the next
+    step's first stage (:func:`sim.coupling.kernel.memo_store`); returns the number of
+    wheelsets outside their contact table (as :func:`sim.coupling.evaluate`)."""
     qfrc = np.zeros(qvel.shape[0])
     n_out = coupling.kernel(qpos, qvel, qfrc, ud, False) if ud[coupling.H_NWS] > 0 else 0
     off = int(ud[coupling.H_OFF_SUSP])
     if off > 0:
         _susp.kernel(qpos, qvel, qfrc, act, ud, off)
+    # the next step's first stage is this same state: it takes these forces (memo_take)
+    memo_store(qpos, qvel, act, int(ud[coupling.H_NA]), qfrc, ud)
     return n_out
 
 
@@ -89,7 +93,7 @@ def log_sample(i, t, Vt, qpos, qvel, act, xpos, xquat, ud, ws_qadr, car_qadr, vx
     whether neither wheel of wheelset ``w`` carries a normal load. Returns ``(n_out, health)``:
     the wheelsets outside their table and the bits :data:`NONFINITE` (a non-finite qpos or
     qvel), :data:`TOO_FAST` (a velocity above ``vmax``), :data:`FN_EXPLOSION` (a normal force
-    above ``fn_max``)."""
+    above ``fn_max``), :data:`LIFTED` (a wheelset off both rails)."""
     n_out = _evaluate(qpos, qvel, act, ud)
     nws = ws_qadr.size
     V = ud[coupling.H_V]
@@ -142,6 +146,9 @@ def log_sample(i, t, Vt, qpos, qvel, act, xpos, xquat, ud, ws_qadr, car_qadr, vx
             for c in range(4):
                 body_quat[i, b, c] = xquat[b + 1, c]
     health = 0
+    for w in range(nws):
+        if lifted[w]:
+            health |= LIFTED
     finite = True
     for v in qpos:
         finite = finite and math.isfinite(v)

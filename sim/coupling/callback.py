@@ -17,7 +17,7 @@ from numba import carray, cfunc, types
 from numba.extending import intrinsic
 
 from .. import suspension as _susp
-from .kernel import kernel
+from .kernel import kernel, memo_take
 from .layout import H_LEN, H_MAGIC, H_NA, H_NQ, H_NV, H_NWS, H_OFF_SUSP, HEADER, MAGIC
 
 #: byte offsets of (qpos, qvel, qfrc_passive, userdata, act) pointers in mjData, MuJoCo 4.0.1.
@@ -102,11 +102,14 @@ def _passive_cb(m, d):
     qpos = carray(_f64_ptr(words[OFF_QPOS // 8]), (int(ud[H_NQ]),))
     qvel = carray(_f64_ptr(words[OFF_QVEL // 8]), (int(ud[H_NV]),))
     qfrc = carray(_f64_ptr(words[OFF_QFRC // 8]), (int(ud[H_NV]),))
+    na = int(ud[H_NA])
+    act = carray(_f64_ptr(words[OFF_ACT // 8]), (max(na, 1),))
+    if memo_take(qpos, qvel, act, na, qfrc, ud):
+        return                      # the runner's log evaluated this very state (kernel.memo_store)
     if ud[H_NWS] > 0:
         kernel(qpos, qvel, qfrc, ud, True)
     so = int(ud[H_OFF_SUSP])
     if so > 0:
-        act = carray(_f64_ptr(words[OFF_ACT // 8]), (max(int(ud[H_NA]), 1),))
         _susp.kernel(qpos, qvel, qfrc, act, ud, so)
 
 

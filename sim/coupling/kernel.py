@@ -19,7 +19,8 @@ from .. import suspension as _susp
 from .._rotation import quat2mat
 from .layout import (H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FAIL, H_FAIL_CALL, H_FAIL_INFO, H_FLEX,
                      H_FNREF, H_G, H_HID_EDGE, H_HWIN, H_MARCH, H_METHOD, H_MU, H_MX, H_MY, H_N, H_NCALL,
-                     H_NH_FALLBACK, H_NH_M, H_NH_NE, H_NU, H_NWS, H_OFF_DATA, H_OFF_HID, H_OFF_HNX,
+                     H_NH_FALLBACK, H_NH_M, H_NH_NE, H_NU, H_NWS, H_OFF_DATA, H_OFF_HID, H_OFF_HNX, H_OFF_MEMO,
+                     MEMO_DOF,
                      H_OFF_HZ, H_OFF_NH, H_OFF_OUT, H_OFF_POSE, H_OFF_SCR, H_OFF_SUSP,
                      H_OFF_XTAB, H_OFF_XWS, H_R0, H_STATUS, H_V, H_VMIN, H_XWARM, H_Y0, MAX_WS,
                      NOUT, O_A, XTAB_HEAD,
@@ -31,7 +32,7 @@ from wheelrail.kernels import (EPSILON_KP, F_A, F_B, F_BRANCH, F_DR, F_GAMMA, F_
                                fastsim_totals_march, M_FASTSIM_MODIFIED, M_POLACH, M_FASTRIP,
                                polach_totals, fastrip_totals,
                                M_NONE, NFIELD, NPOSE, P_ROLL0, P_Z0, fastsim_totals, hertz_ab,
-                               linear_totals, lookup, penetration, yaw_lead)
+                               linear_totals, lookup, penetration_cs, yaw_lead_cs)
 from wheelrail.kernels import FASTSIM_MODIFIED_CODES
 from wheelrail.kernels import exact_totals as _exact_totals
 from wheelrail.kernels import exact_totals_ws as _exact_totals_ws
@@ -43,13 +44,14 @@ _FM_BOUND, _FM_FLEX, _FM_MARCH = FASTSIM_MODIFIED_CODES
 #: (x with the running speed), angular velocity (world), 1.0 if creep forces apply (method not
 #: "none", speed above v_min), table coordinate t = (y - y0)/dy, its lower node and weight
 (W_CX, W_CY, W_CZ, W_COSPSI, W_SINPSI, W_ROLL, W_PSI, W_VX, W_VY, W_VZ, W_WX, W_WY, W_WZ,
- W_TANG, W_T, W_I0, W_WGT) = range(17)
-NWSTATE = 17
+ W_TANG, W_T, W_I0, W_WGT, W_COSROLL, W_SINROLL) = range(19)
+NWSTATE = 19
 #: contact point record ``pt[C_*]``: contact angle, wheel point (y, z) about the centre, rolling
 #: radius, rail point y, approach, Hertz (a, b, delta) at fn_ref, gap-table entries e0, e1 and
-#: e1's weight (-1, -1, 0 without a gap table)
-(C_GAMMA, C_YW, C_ZW, C_R, C_YR, C_DELTA, C_AREF, C_BREF, C_DREF, C_E0, C_E1, C_EW) = range(12)
-NPOINT = 12
+#: e1's weight (-1, -1, 0 without a gap table), cosine and sine of the contact angle
+(C_GAMMA, C_YW, C_ZW, C_R, C_YR, C_DELTA, C_AREF, C_BREF, C_DREF, C_E0, C_E1, C_EW, C_CG,
+ C_SG) = range(14)
+NPOINT = 14
 
 
 @njit(cache=True, error_model="numpy")
@@ -61,9 +63,11 @@ def _node_penetration(s, k, j, data, pose, y0, dy, y, z, roll):
     :func:`wheelrail.kernels.penetration` (n_y = -sin(gamma) left, +sin(gamma) right).
     """
     g = data[s, k, F_GAMMA, j]
-    ny = -math.sin(g) if s == 0 else math.sin(g)
-    return (penetration(s, data[s, k, F_GAP, j], g, data[s, k, F_YW, j], data[s, k, F_ZW, j],
-                        pose[P_Z0, j], pose[P_ROLL0, j], z, roll) - ny * (y - (y0 + j * dy)))
+    sg = math.sin(g)
+    ny = -sg if s == 0 else sg
+    return (penetration_cs(s, data[s, k, F_GAP, j], math.cos(g), sg, data[s, k, F_YW, j],
+                           data[s, k, F_ZW, j], pose[P_Z0, j], pose[P_ROLL0, j], z, roll)
+            - ny * (y - (y0 + j * dy)))
 
 
 @njit(cache=True)
@@ -248,7 +252,8 @@ def _normal_force(ud, pt, ddelta, nhg, nhs):
             gapm = False               # beyond the sampled gap: Hertz here, counted
             ud[H_NH_FALLBACK] += 1.0
     if not gapm:
-        fk = ud[H_FNREF] * (delta / pt[C_DREF]) ** 1.5
+        q = delta / pt[C_DREF]
+        fk = ud[H_FNREF] * q * math.sqrt(q)
     return fk * (1.0 + ud[H_CHI] * ddelta), gapm
 
 
@@ -305,7 +310,9 @@ def _contact(o, ud, w, s, k, slot, warm, st, pt, nhg, nhs):
     # yaw moves it by -yw sin(psi); a yawed wheel touches the prismatic rail ahead
     # of (left) or behind its lowest point by the first-order lead r psi sin(gamma) /
     # cos(delta_w) (wheelrail.kernels.yaw_lead; ~1 m x psi at the flange)
-    rx = -st[W_SINPSI] * yw + yaw_lead(s, r, gam, st[W_ROLL], st[W_PSI])
+    sg = pt[C_SG]
+    cg = pt[C_CG]
+    rx = -st[W_SINPSI] * yw + yaw_lead_cs(s, r, cg, sg, st[W_COSROLL], st[W_SINROLL], st[W_PSI])
     ry = st[W_COSPSI] * yw
     rz = pt[C_ZW]
     o[O_PX] = st[W_CX] + rx
@@ -313,8 +320,6 @@ def _contact(o, ud, w, s, k, slot, warm, st, pt, nhg, nhs):
     o[O_PZ] = st[W_CZ] + rz
     if delta <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    sg = math.sin(gam)
-    cg = math.cos(gam)
     ny = -sg if s == 0 else sg
     nz = cg
     # contact frame: x = track X, n = (0, ny, nz), y = n x x = (0, nz, -ny)
@@ -328,7 +333,7 @@ def _contact(o, ud, w, s, k, slot, warm, st, pt, nhg, nhs):
     fn, gapm = _normal_force(ud, pt, -(vpy * ny + vpz * nz), nhg, nhs)
     if fn <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    sc = (fn / ud[H_FNREF]) ** (1.0 / 3.0)
+    sc = np.cbrt(fn / ud[H_FNREF])
     a = pt[C_AREF] * sc
     b = pt[C_BREF] * sc
     en = int(pt[C_E0]) if pt[C_EW] < 0.5 else int(pt[C_E1])
@@ -404,14 +409,16 @@ def _table_point(ud, s, k, data, pose, hz, tab, tpose, emap, nhs, st, pt):
     wgt = st[W_WGT]
     gap = tab[s, k, F_GAP]
     gam = tab[s, k, F_GAMMA]
+    cg = math.cos(gam)
+    sg = math.sin(gam)
     h0 = hz[s, k, 2, i0]
     h1 = hz[s, k, 2, i0 + 1]
     jn = i0 if wgt < 0.5 else i0 + 1     # nearer node (lookup's rule)
     same = (data[s, k, F_GAP, i0] < GAP_PRESENT and data[s, k, F_GAP, i0 + 1] < GAP_PRESENT
             and data[s, k, F_BRANCH, i0] == data[s, k, F_BRANCH, i0 + 1])
     if same:
-        delta = penetration(s, gap, gam, tab[s, k, F_YW], tab[s, k, F_ZW], tpose[P_Z0],
-                            tpose[P_ROLL0], st[W_CZ], st[W_ROLL])
+        delta = penetration_cs(s, gap, cg, sg, tab[s, k, F_YW], tab[s, k, F_ZW], tpose[P_Z0],
+                               tpose[P_ROLL0], st[W_CZ], st[W_ROLL])
     else:
         delta = _node_penetration(s, k, jn, data, pose, ud[H_Y0], ud[H_DY], st[W_CY], st[W_CZ],
                                   st[W_ROLL])
@@ -432,6 +439,8 @@ def _table_point(ud, s, k, data, pose, hz, tab, tpose, emap, nhs, st, pt):
     if int(ud[H_CONTACT]) > 0:
         e0, e1, ew = _nht.entry_pair(emap, nhs, s, k, jn, st[W_T])
     pt[C_GAMMA] = gam
+    pt[C_CG] = cg
+    pt[C_SG] = sg
     pt[C_YW] = tab[s, k, F_YW]
     pt[C_ZW] = tab[s, k, F_ZW]
     pt[C_R] = ud[H_R0] + tab[s, k, F_DR]
@@ -466,6 +475,8 @@ def _hidden_point(ud, s, data, pose, hz, tab, emap, nhs, st, pt):
         # at a node (t = jh) the pair's first entry is that node's own
         eh = _nht.entry_pair(emap, nhs, s, kh, jh, float(jh))[0]
     pt[C_GAMMA] = data[s, kh, F_GAMMA, jh]
+    pt[C_CG] = math.cos(pt[C_GAMMA])
+    pt[C_SG] = math.sin(pt[C_GAMMA])
     pt[C_YW] = data[s, kh, F_YW, jh]
     pt[C_ZW] = data[s, kh, F_ZW, jh]
     pt[C_R] = ud[H_R0] + data[s, kh, F_DR, jh]
@@ -539,7 +550,10 @@ def _wheelset_state(qpos, qvel, ud, w, R, st):
     st[W_CX] = qpos[qa]
     st[W_CY] = qpos[qa + 1]
     st[W_CZ] = qpos[qa + 2]
-    st[W_ROLL] = math.asin(max(-1.0, min(1.0, az)))
+    saz = max(-1.0, min(1.0, az))
+    st[W_ROLL] = math.asin(saz)
+    st[W_SINROLL] = saz
+    st[W_COSROLL] = math.sqrt(1.0 - saz * saz)
     st[W_PSI] = psi
     st[W_COSPSI] = math.cos(psi)
     st[W_SINPSI] = math.sin(psi)
@@ -626,6 +640,59 @@ def kernel(qpos, qvel, qfrc, ud, warm):
         ud[H_STATUS] = nout       # sticky: a wheelset has left its table since the last reset
     ud[H_NCALL] += 1.0
     return nout
+
+
+# ---- the log's evaluation, kept for the next step's first stage ----------------------------
+@njit(cache=True, inline="always")
+def memo_store(qpos, qvel, act, na, qfrc, ud):
+    """Keep the generalized forces ``qfrc`` (the callback's whole contribution: wheel-rail and
+    suspension, summed from zero in the callback's order) of the state (qpos, qvel, act[:na]).
+
+    The runner evaluates the kernels at every logged state for the outputs; the next RK4
+    step's first stage evaluates the callback at that same state (MuJoCo's mj_step starts with
+    mj_forward), which :func:`memo_take` then answers from here: the same numbers, bit for bit
+    (MuJoCo's own passive forces are zero in these models, so adding the kept sum equals adding
+    its terms), one evaluation fewer per logged sample. Not for method "exact", whose warm
+    starts make the callback's solve differ from the log's within the solver's tolerance."""
+    o = int(ud[H_OFF_MEMO])
+    if o <= 0 or int(ud[H_METHOD]) == M_EXACT:
+        return
+    m = MEMO_DOF
+    for i in range(qpos.shape[0]):
+        ud[o + 1 + i] = qpos[i]
+    for i in range(qvel.shape[0]):
+        ud[o + 1 + m + i] = qvel[i]
+        ud[o + 1 + 3 * m + i] = qfrc[i]
+    for i in range(na):
+        ud[o + 1 + 2 * m + i] = act[i]
+    ud[o + 1 + 4 * m] = ud[H_V]
+    ud[o] = 1.0
+
+
+@njit(cache=True, inline="always")
+def memo_take(qpos, qvel, act, na, qfrc, ud):
+    """Add the kept forces to ``qfrc`` if (qpos, qvel, act[:na]) and the speed are exactly the
+    kept ones (:func:`memo_store`); True if it did. Either way the memo is spent: a later call at another
+    state must not find it."""
+    o = int(ud[H_OFF_MEMO])
+    if o <= 0 or ud[o] == 0.0:
+        return False
+    ud[o] = 0.0
+    m = MEMO_DOF
+    if ud[o + 1 + 4 * m] != ud[H_V]:
+        return False
+    for i in range(qpos.shape[0]):
+        if ud[o + 1 + i] != qpos[i]:
+            return False
+    for i in range(qvel.shape[0]):
+        if ud[o + 1 + m + i] != qvel[i]:
+            return False
+    for i in range(na):
+        if ud[o + 1 + 2 * m + i] != act[i]:
+            return False
+    for i in range(qvel.shape[0]):
+        qfrc[i] += ud[o + 1 + 3 * m + i]
+    return True
 
 
 def evaluate(data) -> tuple[np.ndarray, int]:

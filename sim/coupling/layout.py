@@ -56,8 +56,9 @@ H_NA = 50              # mjData.act's length (the friction elements' states)
 H_OFF_HNX = 51         # per table node the hidden-point search's candidate nodes (kernel.hidden_candidates)
 H_OFF_XTAB = 52        # method "exact-table": the tabulated exact theory (xtab_block; 0: none)
 H_MARCH = 53           # FASTSIM's slip march: 0 Kalker's radial projection, 1 second order
+H_OFF_MEMO = 54        # the log's evaluation kept for the next step's first stage (memo_block; 0: none)
 FAIL_FIELDS = ("wheelset", "side", "point", "a", "b", "fn", "xi", "eta", "phi")
-HEADER = 54
+HEADER = 55
 WS_BASE = HEADER          # per wheelset: qadr, dadr, spin_dadr (-1: prescribed), omega_presc
 WS_LEN = 8
 MAX_WS = 2
@@ -70,6 +71,10 @@ O_A, O_B, O_FN, O_XI, O_ETA, O_PHI, O_FX, O_FY, O_MZ, O_GAMMA, O_R, O_YR, O_DELT
 NSCR = 2 * 2 * NFIELD + NPOSE
 #: exact-solver workspaces: per wheelset and side the table's two points and the hidden point
 XWS_SLOTS = MAX_WS * 2 * 3
+#: the memo of the log's evaluation (H_OFF_MEMO): a valid flag, then qpos, qvel, act and the
+#: generalized forces, each in MEMO_DOF slots (a model with more has no memo), and the speed
+MEMO_DOF = 128
+MEMO_LEN = 2 + 4 * MEMO_DOF
 
 
 def xtab_block(nu: float) -> np.ndarray:
@@ -133,7 +138,7 @@ def userdata_size(n_table: int, gap_table=None, *, method: str | None = None,
     if method == "exact-table":
         xws = xtab_block(nu).size
     return (_susp.MAX_BLOCK + DATA_BASE + 4 * NFIELD * n_table + NPOSE * n_table + 4 * 3 * n_table + 8 * n_table + MAX_WS * 4 * NOUT
-            + MAX_WS * 2 * NOUT + NSCR + (0 if gap_table is None else gap_table.size) + xws)
+            + MAX_WS * 2 * NOUT + NSCR + MEMO_LEN + (0 if gap_table is None else gap_table.size) + xws)
 
 
 # ---- readers of a packed userdata ----------------------------------------------------------

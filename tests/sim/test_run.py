@@ -101,7 +101,7 @@ def test_flange_clearance_and_lift_status():
     ("yaw0_rad", "0.5", r"yaw0_rad must be in \[-0.02, 0.02\] rad"),
     ("integrator", '"implicitfast"', r"integrator must be one of \('RK4', 'Euler'\).*callback"),
     ("mu", "2.5", r"mu must be in \[0, 2\]"),
-    ("dt_s", "2e-3", r"dt = 0.002 s is outside the allowed range \(0, 0.001\] s"),
+    ("dt_s", "3e-3", r"dt = 0.003 s is outside the allowed range \(0, 0.002\] s"),
     ("grid", '"20"', r"grid must be a pair of integers"),
     ("duration_s", "0.0", r"duration_s must be in \(0, 3600\] s, got 0.0"),
 ])
@@ -160,7 +160,7 @@ def test_lifting_wheel_is_handled(tmp_path):
     # by design (10x the static wheel load): the leaf springs' mass rides on the axle box in the
     # element build; the link build with that mass on its boxes gives the same 0.72 MN.)
     from sim import coupling, runner
-    scn = scenario.load(SCN).replace(duration_s=0.4, log_dt_s=0.001).validate()
+    scn = scenario.load(SCN).replace(duration_s=0.4, log_dt_s=0.001, timestep=1e-3).validate()
     sim = runner.prepare(scn)
     sim.data.qvel[sim.ws_dadr[0] + 3] = 0.3
     with coupling.installed():
@@ -222,3 +222,25 @@ def test_ramp_down_lowers_the_speed_and_records_the_envelope(tmp_path):
     assert all(r["amplitude_m"] > 1e-3 for r in env)               # 90 -> 80 km/h: still hunting (cone 0.4)
     assert res["critical_speed_kmh"] is None                        # not reached above 80 km/h
     assert (tmp_path / "ramp_down.json").exists()
+
+
+def test_the_logs_evaluation_serves_the_next_steps_first_stage_bit_for_bit():
+    # The runner evaluates the kernels at every logged state; the next RK4 step's first stage
+    # is that same state and takes the kept forces (sim.coupling.kernel.memo_take) instead of
+    # evaluating again: the trajectory must be the one of plain stepping, bit for bit, with one
+    # evaluation fewer per logged sample after the first
+    from sim import coupling, runner
+    import mujoco
+    scn = scenario.load(SCN).replace(duration_s=0.4).validate()
+    sim = runner.prepare(scn)
+    with coupling.installed():
+        ser, status, _ = runner.simulate(sim, 0.4, record=False)
+    nstep = int(round(sim.data.time / sim.model.opt.timestep))
+    bare = runner.prepare(scn)
+    with coupling.installed():
+        mujoco.mj_step(bare.model, bare.data, nstep=nstep)
+    assert status == "ok"
+    assert np.array_equal(sim.data.qpos, bare.data.qpos) and np.array_equal(sim.data.act, bare.data.act)
+    nlog = len(ser["t"])
+    calls = sim.data.userdata[coupling.H_NCALL]
+    assert calls == 4 * nstep + nlog - (nlog - 1) == bare.data.userdata[coupling.H_NCALL] + 1
