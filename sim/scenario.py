@@ -5,6 +5,9 @@
     [scene]            # which degrees of freedom and effects exist (models.two_axle.Options)
     vehicle = "two_axle"          # "two_axle" | "wheelset"
     spin = "free"                 # "free" | "prescribed"
+    spin_inertia_scale = 1.0      # factor in [1, 2] on the axle's polar moment (spin free):
+                                  #   slows the spin's 0.5 ms relaxation, the mode that bounds
+                                  #   RK4's step, at a measured cost (models/two_axle/builder.py)
     vertical = "elastic"          # "elastic" | "rigid"
     carbody = "rigid"             # "rigid" | "flexible" (first vertical bending mode)
     suspension = "elements"       # "elements": hangers and leaf springs as force elements with
@@ -105,28 +108,27 @@ YAW0_MAX_RAD = 0.02
 #: linear regime (tests/sim/test_exact_coupling.py runs mu = 2).
 MU_RANGE = (0.0, 2.0)
 #: Largest time step (s) per integrator. The creep and Hertz forces come from the passive-force
-#: callback, i.e. explicitly in time, so a step beyond the stiff contact modes' stability limit
-#: blows up. Measured with ``python -m sim max-dt SCENE --duration 10`` (sim.numerics.max_stable_dt,
-#: FASTSIM 20x20, 90 km/h, 10 s runs against RK4 0.25 ms; 2026-12-14) on every shipped study
-#: scene (study_0.05/0.18/0.40, study_cone_0.05/0.18/0.40):
+#: callback, i.e. explicitly in time: beyond the RK4 stability limit of a scene's fastest mode
+#: a run is wrong (a bounded, sawtoothing mode) or blows up. That mode is a wheelset's spin
+#: against its longitudinal creep (its rate ~ creep stiffness / (V Iyy), so it is faster at
+#: lower speed and slower with ``spin_inertia_scale``) or its bounce on the Hertzian contact;
+#: ``python -m sim max-dt SCENE`` and sim.numerics.fastest_modes measure it. At 90 km/h the
+#: shipped study scenes' limits are 1.39 ms (study_0.18) to 2.55 ms (study_cone_0.40), and each
+#: scene ships a step inside its own limit whose half moves nothing it reports
+#: (tests/sim/test_shipped_step.py; docs/validation/vehicle.md, "What bounds the step").
 #:
-#: * RK4: the status never changed up to 1.5 ms on any scene; the first change (a blow-up)
-#:   came at 2 ms on study_0.18 (off both rails at 4.7 s with |y| <= 6.0 mm; with the coupling's
-#:   hidden-point window at 2 mm instead of 0.5 mm: 2.5 ms, a force explosion at 0.16 s) and
-#:   at 3 ms on the other five. Same outcome (status, growth rate within 5 %, frequency within
-#:   2 %) up to 1-2 ms on five scenes, up to 0.5 ms on study_cone_0.40 (at 1 ms its growth
-#:   rate over the saturating 10 s run is 10 % low; RK4 0.125 and 0.0625 ms agree with 0.25 ms
-#:   to 1e-4). Bound 1 ms: 1.5x margin below the largest step that never blew up.
+#: * RK4: 2 ms, the largest shipped step (study_cone_0.40). It stops the steps at which the
+#:   shipped scenes blow up (``python -m sim max-dt SCENE --duration 10``: first at 2-2.5 ms on
+#:   study_0.18 with its axle's own inertia, at 3 ms on the other five); it does not make a
+#:   step right: study_0.18 at 1.5 ms with its axle's own inertia runs "ok" with a growth rate
+#:   16 % off.
 #: * Euler (semi-implicit): the status never changed up to 1 ms; first change at 1.5 ms
 #:   (study_0.18, study_0.40) or 2 ms. Bound 0.5 ms (2x margin). Euler is first order: its
 #:   growth rates are 5-70 % off at 0.25 ms and match RK4 0.25 ms at 0.125 ms on the 0.05
 #:   scenes only; it is for speed studies, not results.
-#:
-#: Low speed (where the creep damping ~1/V is stiffest) was checked too: study_cone_0.40 at
-#: 30, 45, 60 km/h, 1 s, RK4 up to 1.5 ms: all "ok".
-MAX_DT_S = {"RK4": 1e-3, "Euler": 5e-4}
-MAX_DT_NOTE = (" (larger steps blow up on the shipped study scenes: measured with python -m sim "
-               "max-dt, see sim/scenario.py MAX_DT_S)")
+MAX_DT_S = {"RK4": 2e-3, "Euler": 5e-4}
+MAX_DT_NOTE = (" (larger steps blow up on the shipped study scenes; a scene's own limit: python -m "
+               "sim max-dt, see sim/scenario.py MAX_DT_S)")
 
 
 @dataclasses.dataclass
@@ -168,14 +170,30 @@ class Scenario:
     def speed(self) -> float:
         return self.speed_kmh / 3.6
 
+    def step_at(self, v_kmh: float) -> float:
+        """The step for a run at ``v_kmh``: this scenario's step, scaled down in proportion
+        below its speed. The fastest mode, a wheelset's spin against its longitudinal creep,
+        has a rate ~ creep stiffness / (V Iyy) (sim/scenario.py, MAX_DT_S), so the step that is
+        converged at the scenario's speed stays so at a lower one only scaled with V; above it
+        the step is kept (the bounce mode does not depend on V)."""
+        dt = self.options.timestep
+        if 0.0 < v_kmh < self.speed_kmh:
+            return dt * v_kmh / self.speed_kmh
+        return dt
+
     def replace(self, **kw) -> "Scenario":
         """A copy with fields replaced; ``"params.<section>.<key>"`` keys override one vehicle
-        parameter each (added to, or replacing, this scenario's overrides)."""
+        parameter each (added to, or replacing, this scenario's overrides). A lower
+        ``speed_kmh`` without a ``timestep`` scales the step with it (:meth:`step_at`)."""
         ov = {k[len(PARAMS_PREFIX):]: kw.pop(k) for k in list(kw) if k.startswith(PARAMS_PREFIX)}
         if ov:
             merged = dict(kw.pop("params", self.params))
             merged.update(ov)
             kw["params"] = tuple(sorted(merged.items()))
+        if "speed_kmh" in kw and "timestep" not in kw:
+            v = kw["speed_kmh"]
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
+                kw["timestep"] = self.step_at(float(v))
         opts = {k: kw.pop(k) for k in list(kw) if k in {f.name for f in dataclasses.fields(Options)}}
         s = dataclasses.replace(self, **kw)
         if opts:
@@ -431,8 +449,8 @@ def load(path: str | pathlib.Path) -> Scenario:
     path = pathlib.Path(path)
     with open(path, "rb") as f:
         d = tomllib.load(f)
-    known = {"scene": {"vehicle", "spin", "vertical", "wheelsets", "carbody", "suspension", "link_friction",
-                       "spring_friction"},
+    known = {"scene": {"vehicle", "spin", "spin_inertia_scale", "vertical", "wheelsets", "carbody",
+                       "suspension", "link_friction", "spring_friction"},
              "track": {"profiles", "conicity", "table", *TRACK_FILE_KEYS},
              "run": {"speed_kmh", "y0_m", "yaw0_rad", "release", "method", "contact", "grid", "flexibility", "march", "mu",
                      "duration_s", "dt_s", "integrator", "log_dt_s"},
@@ -482,6 +500,7 @@ def load(path: str | pathlib.Path) -> Scenario:
         raise ValueError(f"{path}: [run] grid must be a pair of integers [mx, my], got {grid!r}")
     try:
         opts = Options(vehicle=text("scene", sc, "vehicle", "two_axle"), spin=text("scene", sc, "spin", "free"),
+                       spin_inertia_scale=num("scene", sc, "spin_inertia_scale", 1.0),
                        vertical=text("scene", sc, "vertical", "elastic"),
                        wheelsets=text("scene", sc, "wheelsets", "free"),
                        carbody=text("scene", sc, "carbody", "rigid"),

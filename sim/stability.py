@@ -100,6 +100,7 @@ def ramp_down(scn: Scenario, out_dir=None, *, v_start_kmh: float | None = None, 
     m, d = sim.model, sim.data
     dt = m.opt.timestep
     nstep = max(1, int(round(chunk_s / dt)))
+    step_of = scn.step_at          # the scenario's step, scaled down with V (Scenario.step_at)
     spin = [m.jnt_dofadr[j] for j in range(m.njnt) if m.joint(j).name.startswith("spin")]
     V = sc.speed
     t_hunt = 2.0
@@ -126,6 +127,9 @@ def ramp_down(scn: Scenario, out_dir=None, *, v_start_kmh: float | None = None, 
                 for w in range(sim.info.n_wheelsets):
                     d.userdata[coupling.WS_BASE + w * coupling.WS_LEN + 3] = v_new / sim.table.r0
                 V = v_new
+                dt = step_of(3.6 * V)
+                m.opt.timestep = dt
+                nstep = max(1, int(round(chunk_s / dt)))
             ys.append([d.qpos[sim.ws_qadr[w] + 1] for w in range(sim.info.n_wheelsets)])
             ts.append(d.time)
             if len(ts) * chunk_s >= 0.5:

@@ -7,6 +7,12 @@ needs (:class:`Options`):
   (one free wheelset, nothing else: Klingel's test);
 * ``spin = "free"`` (each wheelset's axle is a child body on a hinge about its axis) or
   ``"prescribed"`` (no spin degree of freedom; the coupling uses ``Omega = V / r0``);
+  ``spin_inertia_scale`` (default 1) multiplies the free axle's polar moment ``Iyy``: the spin
+  follows the rolling radii through a relaxation of time constant about
+  ``Iyy / (sum r^2 k_xi)`` (``k_xi`` the longitudinal creep stiffness; 0.5 ms on the study
+  scenes), the vehicle's fastest mode, which bounds RK4's step; a scale slows it, at a cost in
+  the hunting the scene computes that docs/validation/vehicle.md measures (study_0.18: its
+  growth rate moves by 0.75 % at 1.25);
 * ``vertical = "elastic"`` (leaf springs on slide joints with stiffness, dry friction
   (``frictionloss``) and bump stops (joint ranges)) or ``"rigid"`` (no spring joint);
 * ``wheelsets = "free"`` (6-DOF free joints) or ``"fixed"`` (welded to the world: statics of
@@ -48,6 +54,9 @@ from .hanger import Hanger
 HERE = pathlib.Path(__file__).resolve().parent
 PARAMS = HERE / "params.toml"
 G = 9.81
+#: Largest ``Options.spin_inertia_scale``: study_0.18's growth rate moves by 2.8 % per unit of
+#: (scale - 1), measured up to 1.5 (docs/validation/vehicle.md); 2 keeps it within 3 %.
+SPIN_INERTIA_MAX = 2.0
 
 WHEELSET_NAMES = ("wheelset0", "wheelset1")   # 0 = front (leading, +X), 1 = rear
 SIDES = (("left", +1.0), ("right", -1.0))     # side 0 = left (+Y), 1 = right (-Y)
@@ -66,6 +75,7 @@ class Options:
     spring_friction: bool = True
     timestep: float = 2.5e-4
     integrator: str = "RK4"          # "RK4" | "Euler" (implicit ones ignore callback forces)
+    spin_inertia_scale: float = 1.0  # factor on the free axle's polar moment Iyy, in [1, 2]
 
     def __post_init__(self):
         allowed = {"vehicle": ("two_axle", "wheelset"), "spin": ("free", "prescribed"),
@@ -78,6 +88,13 @@ class Options:
         if self.suspension == "elements" and self.vertical == "rigid":
             raise ValueError("vertical = 'rigid' needs suspension = 'links' (the element build's "
                              "vertical connection is the leaf spring)")
+        k = self.spin_inertia_scale
+        if isinstance(k, bool) or not isinstance(k, (int, float)) or not 1.0 <= k <= SPIN_INERTIA_MAX:
+            raise ValueError(f"spin_inertia_scale must be a number in [1, {SPIN_INERTIA_MAX:g}] (a factor "
+                             f"on the axle's polar moment), got {k!r}")
+        if k != 1.0 and self.spin != "free":
+            raise ValueError(f"spin_inertia_scale = {k!r} needs spin = 'free' (a prescribed spin has "
+                             f"no spin inertia to scale), got spin = {self.spin!r}")
         if not (0.0 < self.timestep <= 0.01):
             raise ValueError(f"timestep must be in (0, 0.01] s, got {self.timestep!r}")
 
@@ -230,7 +247,9 @@ def build_spec(params: dict | None = None, options: Options | None = None, *,
         if spin_free:
             _inertial(body, box_mass, box_I)
             axle = body.add_body(name=f"axle{w}")
-            _inertial(axle, rot_mass, rot_I)
+            # spin_inertia_scale: the axle's polar moment itself (an armature on the hinge would
+            # not do: the fastest mode turns the axle with its light axle boxes, the hinge still)
+            _inertial(axle, rot_mass, [rot_I[0], o.spin_inertia_scale * rot_I[1], rot_I[2]])
             axle.add_joint(name=f"spin{w}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
             info.axles.append(axle.name)
             wheel_parent = axle

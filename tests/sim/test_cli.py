@@ -86,7 +86,7 @@ def test_help_gives_si_units_and_exit_codes(capsys):
     assert e.value.code == 0
     h = " ".join(capsys.readouterr().out.split())
     for text in ("scenario file (TOML", "--duration DURATION simulated time (s)", "--dt DT time step (s)",
-                 "(0, 0.001] for RK4", "--mu MU friction coefficient", "vehicle speed (km/h)",
+                 "(0, 0.002] for RK4", "--mu MU friction coefficient", "vehicle speed (km/h)",
                  "--log-every LOG_EVERY recording: log every N-th", "exit codes: 0 ok", "3 a run ended 'derailed'",
                  "4 a run ended 'diverged'"):
         assert text in h, text

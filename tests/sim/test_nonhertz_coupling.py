@@ -31,8 +31,8 @@ def _vertical(ser):
 def runs():
     # the study's S1002/60E1 scene (sim.scenes.study_scene(0.18)), 90 km/h, 3 mm initial
     # offset, FASTSIM 20 x 20, 0.2 s (a half period of the hunting motion: the wheelsets cross
-    # the centre, where the S1002/60E1 contact jumps), logged every 1 ms
-    base = scenario.load(SCN).replace(duration_s=0.2, log_dt_s=0.001)
+    # the centre, where the S1002/60E1 contact jumps), RK4 1 ms, logged every step
+    base = scenario.load(SCN).replace(duration_s=0.2, log_dt_s=0.001, timestep=1e-3)
     return {c: runner.run(base.replace(contact=c).validate(), record=False)
             for c in ("hertz", "stripes")}
 

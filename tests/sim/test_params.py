@@ -87,8 +87,8 @@ def test_replace_adds_and_replaces_overrides():
     ("params.contact.nu", 0.6, r"contact.nu must be in \[0, 0.5\), got 0.6"),
     ("params.friction.dmax", 1.0, r"0 < dmin <= dmax < 1"),
     ("params.friction.dmin", 0.96, r"0 < dmin <= dmax < 1"),
-    # the shipped scene's dt is 1 ms: MuJoCo would silently use 2 ms for a shorter one
-    ("params.friction.timescale", 1.5e-3, r"friction.timescale = 0.0015 s must be >= 2 dt = 0.002 s"),
+    # the shipped scene's dt is 2 ms: MuJoCo would silently use 4 ms for a shorter one
+    ("params.friction.timescale", 3e-3, r"friction.timescale = 0.003 s must be >= 2 dt = 0.004 s"),
 ])
 def test_bad_overrides_are_refused_naming_value_and_range(key, value, match):
     with pytest.raises(ValueError, match=match):
@@ -211,8 +211,8 @@ def test_a_named_choice_can_be_overridden_and_is_checked():
 
 def test_links_build_refuses_a_step_its_loops_cannot_keep():
     # MuJoCo raises a constraint timescale below 2 dt to 2 dt without a word (its refsafe): the
-    # links build's loops (equality.timescale 1 ms) would go soft at the scenes' 1 ms step
-    scn = scenario.load(CONE)
+    # links build's loops (equality.timescale 1 ms) would go soft at a 1 ms step
+    scn = scenario.load(CONE).replace(timestep=1e-3)
     with pytest.raises(ValueError, match=r"equality.timescale = 0.001 s .* >= 2 dt = 0.002 s.*dt <= 0.0005 s"):
         scn.replace(suspension="links").validate()
     scn.replace(suspension="links", timestep=5e-4).validate()

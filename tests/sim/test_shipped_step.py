@@ -51,14 +51,50 @@ def test_rk4_step_limit_on_the_axes():
     assert numerics.rk4_step_limit(0.01 + 1j) == float("inf")
 
 
-def test_the_shipped_step_lies_inside_the_fastest_modes_rk4_limit():
-    # study_0.18 is the scene RK4 fails first on (tests/sim/test_validation.py, step bounds):
-    # its fastest mode, a wheelset's spin against its longitudinal creep, sets the RK4 limit;
-    # the shipped step keeps a margin below it, and 1.5 ms (where the growth rate is already
-    # 16 % off, docs/validation/vehicle.md) lies beyond it
+@pytest.mark.parametrize("name", STUDY)
+def test_the_shipped_step_lies_inside_the_fastest_modes_rk4_limit(name):
+    # each scene's fastest mode (the linearised scene at 90 km/h, sim.numerics.fastest_modes:
+    # a wheelset's spin against its longitudinal creep, or its bounce on the Hertzian contact)
+    # sets an RK4 step limit; the shipped step keeps at least 8 % below it
+    from sim import numerics
+    scn = scenario.load(SC / f"{name}.toml")
+    r = numerics.fastest_modes(scn, n=1)
+    assert scn.options.timestep <= 0.92 * r["rk4_limit_s"], (scn.options.timestep, r["modes"][0])
+
+
+def test_study_0_18_steps_past_its_axles_own_spin_limit_only_with_the_scaled_inertia():
+    # study_0.18 (S1002/60E1, two points in contact per wheel) is the scene whose spin mode is
+    # fastest: with the axle's own polar moment its RK4 limit lies below the shipped 1.5 ms (at
+    # 1.5 ms that run's growth rate is 16 % off, docs/validation/vehicle.md), with the scene's
+    # spin_inertia_scale above it
     from sim import numerics
     scn = scenario.load(SC / "study_0.18.toml")
-    r = numerics.fastest_modes(scn, n=3)
-    assert r["modes"][0]["dofs"][0].startswith("spin")
-    assert scn.options.timestep < 0.8 * r["rk4_limit_s"]
-    assert r["rk4_limit_s"] < 1.5e-3
+    assert scn.options.spin_inertia_scale > 1.0
+    own = numerics.fastest_modes(scn.replace(spin_inertia_scale=1.0), n=1)
+    assert own["modes"][0]["dofs"][0].startswith("spin")
+    assert own["rk4_limit_s"] < scn.options.timestep < numerics.fastest_modes(scn, n=1)["rk4_limit_s"]
+
+
+def test_the_scaled_spin_inertia_moves_the_growth_rate_by_less_than_the_step_criterion():
+    # the cost of study_0.18's spin_inertia_scale, against the axle's own inertia at a converged
+    # step of each (0.75 ms: half the shipped step; with the own inertia 0.75 ms lies inside
+    # its 1.39 ms limit): the same verdict and frequency, the growth rate within the shipped
+    # step's criterion (2 %; measured 0.75 % at 1.25, linear in the scale: 1.4 % at 1.5)
+    scn = scenario.load(SC / "study_0.18.toml")
+    half = scn.options.timestep / 2
+    s1, _ = runner.run(scn.replace(timestep=half).validate(), None, record=False)
+    s0, _ = runner.run(scn.replace(timestep=half, spin_inertia_scale=1.0).validate(), None, record=False)
+    assert s1["status"] == s0["status"] == "ok" and s1["verdict"] == s0["verdict"]
+    g1, g0 = s1["growth_rate_per_s"], s0["growth_rate_per_s"]
+    assert abs(g1 - g0) <= 0.02 * abs(g0), (g1, g0)
+    assert s1["frequency_hz"] == pytest.approx(s0["frequency_hz"], rel=5e-3)
+
+
+def test_a_lower_speed_scales_the_step_down():
+    # the spin mode's rate ~ 1/V: a run below the scene's speed takes the step scaled with V
+    # (Scenario.step_at), above it the scene's own; an explicit step is kept
+    scn = scenario.load(SC / "study_0.40.toml")
+    dt, v = scn.options.timestep, scn.speed_kmh
+    assert scn.replace(speed_kmh=v / 3).options.timestep == pytest.approx(dt / 3)
+    assert scn.replace(speed_kmh=2 * v).options.timestep == dt
+    assert scn.replace(speed_kmh=v / 3, timestep=1e-4).options.timestep == 1e-4
