@@ -37,8 +37,9 @@ from sim import suspension as _susp
 from wheelrail import kernels as _xk
 
 SCN = pathlib.Path(__file__).resolve().parents[1] / "sim" / "scenarios" / "study_cone_0.40.toml"
-#: integrators and steps within the scenario bound (RK4 <= 1 ms, Euler <= 0.5 ms: sim.scenario.MAX_DT_S)
-SETUPS = (("RK4", 2.5e-4), ("RK4", 5e-4), ("RK4", 1e-3), ("Euler", 2.5e-4), ("Euler", 5e-4))
+#: integrators and steps within the scenario bound (RK4 <= 2 ms, Euler <= 0.5 ms: sim.scenario.MAX_DT_S);
+#: RK4 2 ms is the step the scene ships with
+SETUPS = (("RK4", 2.5e-4), ("RK4", 5e-4), ("RK4", 1e-3), ("RK4", 2e-3), ("Euler", 2.5e-4), ("Euler", 5e-4))
 #: the physical-link build's largest step: its loops' constraint timescale (1 ms) must be >= 2 dt
 LINKS_MAX_DT = 5e-4
 SIM_S = 1.0
@@ -352,9 +353,10 @@ def run() -> str:
           and r.get("integrator") == "RK4" and r.get("build") == "elements"]
     best = max(fs, key=lambda r: r["realtime_factor"]) if fs else None
     if best:
+        shipped = scenario.load(SCN).options.timestep
         out.append(f"\nFASTSIM 20x20, element build, RK4: fastest {best['realtime_factor']:.1f}x real time "
-                   f"(dt = {1e3 * best['dt']:g} ms, the step the scenes ship with; their convergence: "
-                   "tests/sim/test_shipped_step.py). The last column is the growth rate of a 1.5 s run "
+                   f"(dt = {1e3 * best['dt']:g} ms; the scene ships with {1e3 * shipped:g} ms, its "
+                   "convergence: tests/sim/test_shipped_step.py). The last column is the growth rate of a 1.5 s run "
                    "against RK4 0.25 ms, a growth-phase fit that the step moves more than the 10 s "
                    "runs' rate: the Euler set-ups are first-order and visibly off (docs/validation/"
                    "vehicle.md, numerics).")

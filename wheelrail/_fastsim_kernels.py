@@ -116,6 +116,20 @@ _NSTRIP_SUMS = 1025
 STRIP_SUMS = _strip_sums(_NSTRIP_SUMS)
 
 
+def _strip_roots(n):
+    """``R[my, j] = sqrt(1 - y_j^2/b^2)`` at strip j's centre of ``my`` equal strips (my < n):
+    each strip's half-length over a, so the totals kernel takes no square root per strip."""
+    out = np.zeros((n, n))
+    for my in range(1, n):
+        y = -1.0 + (np.arange(my) + 0.5) * (2.0 / my)
+        out[my, :my] = np.sqrt(1.0 - y * y)
+    return out
+
+
+_NSTRIP_ROOTS = 65
+STRIP_ROOTS = _strip_roots(_NSTRIP_ROOTS)
+
+
 @njit(cache=True)
 def _bound_scale(a, b, fn, mu, mx, my, bound):
     """mu * peak bound pressure, scaled so that the discrete (midpoint) integral of the bound
@@ -144,7 +158,7 @@ def _bound_scale(a, b, fn, mu, mx, my, bound):
     return mu * fn / total
 
 
-@njit(cache=True, inline="always", fastmath=True)
+@njit(cache=True, inline="always")
 def _advance(px, py, dpx, dpy, g, gold, march):
     """One element of the march from traction ``(px, py)`` (under the bound ``gold`` of the
     previous element) by the increment ``(dpx, dpy)`` to an element with bound ``g``;
@@ -192,7 +206,7 @@ def _bound_g(q, gmax, bound):
     return gmax * q if bound == 0 else gmax * math.sqrt(q)
 
 
-@njit(cache=True, inline="always", fastmath=True)
+@njit(cache=True, inline="always")
 def _pair_step(i, s, dx, qy, ia2, gmax, bound, dpxa, dpxb, dpy0, dpy1, pxa, pya, pxb, pyb, gold,
                march):
     """Element i of the strips y and -y (half-length s, element dx; ``gold`` the bound of
@@ -212,13 +226,18 @@ def _pair_step(i, s, dx, qy, ia2, gmax, bound, dpxa, dpxb, dpy0, dpy1, pxa, pya,
     return x, pxa, pya, pxb, pyb, g
 
 
-@njit(cache=True, inline="always", fastmath=True)
-def _pair_setup(j, a, b, dy, mx, gx, gsx, gy, gsy):
+@njit(cache=True, inline="always")
+def _pair_setup(j, a, b, dy, mx, my, gx, gsx, gy, gsy):
     """Strip j's y, 1 - (y/b)^2, half-length, element size and march increments."""
     yj = -b + (j + 0.5) * dy
-    qy = 1.0 - (yj / b) ** 2
-    s = a * math.sqrt(qy)
-    dx = 2.0 * s / mx
+    if my < _NSTRIP_ROOTS:
+        r = STRIP_ROOTS[my, j]
+        qy = r * r
+    else:
+        qy = 1.0 - (yj / b) ** 2
+        r = math.sqrt(qy)
+    s = a * r
+    dx = (2.0 / mx) * s
     return yj, qy, s, dx, -(gx + gsx * yj) * dx, -(gx - gsx * yj) * dx, -gy * dx, -gsy * dx
 
 
@@ -283,14 +302,14 @@ def _lead_sums(n, A, gy, gsy, s, dx):
     return -A * u1, spy, sxpy, -A * u, -c * u + 0.5 * gsy * u * u
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def fastsim_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex):
     """FASTSIM totals (fx, fy, mz) with Kalker's radial projection in slip (the simulation's
     kernel): :func:`fastsim_totals_march` with ``march = 0``."""
     return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 0)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
     """FASTSIM totals (fx, fy, mz), rail on wheel, slip march ``march`` (0 Kalker's projection,
     1 second order; :func:`_advance`). Each march is compiled with its constant (inlined), so
@@ -300,7 +319,7 @@ def fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex,
     return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 0)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
     """FASTSIM totals (fx, fy, mz), rail on wheel, slip march ``march`` (:func:`_advance`);
     allocates nothing. The tractions of :func:`fastsim_map` (tests hold the two equal to
@@ -333,8 +352,8 @@ def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
         # pairs j and k = j + 1 together, unless k is the last one or the unpartnered middle
         two = j + 1 < npair and not (odd and j + 1 == npair - 1)
         k = j + 1 if two else j
-        yj, qy, s, dx, dpxa, dpxb, dpy0, dpy1 = _pair_setup(j, a, b, dy, mx, gx, gsx, gy, gsy)
-        yk, qk, sk, dxk, epxa, epxb, epy0, epy1 = _pair_setup(k, a, b, dy, mx, gx, gsx, gy, gsy)
+        yj, qy, s, dx, dpxa, dpxb, dpy0, dpy1 = _pair_setup(j, a, b, dy, mx, my, gx, gsx, gy, gsy)
+        yk, qk, sk, dxk, epxa, epxb, epy0, epy1 = _pair_setup(k, a, b, dy, mx, my, gx, gsx, gy, gsy)
         # each pair's leading adhesion in closed form (parabolic bound), then the march
         i0 = _pair_lead(bound, gx, gsx, gy, be, al, h2al, yj, s, mx)
         i1 = _pair_lead(bound, gx, gsx, gy, be, al, h2al, yk, sk, mx) if two else mx

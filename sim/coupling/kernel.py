@@ -55,19 +55,32 @@ NPOINT = 14
 
 
 @njit(cache=True, error_model="numpy")
-def _node_penetration(s, k, j, data, pose, y0, dy, y, z, roll):
+def _node_penetration(s, k, j, data, pose, y0, dy, y, z, roll, ncs):
     """Penetration of node ``j``'s contact point (slot ``k``) at the actual pose (y, z, roll).
 
     Linearised about that node's own rigid-contact pose (y_j, z0_j, roll0_j): the lateral shift
     ``y - y_j`` moves the wheel point by dY, which adds ``-n_y (y - y_j)`` to
     :func:`wheelrail.kernels.penetration` (n_y = -sin(gamma) left, +sin(gamma) right).
     """
-    g = data[s, k, F_GAMMA, j]
-    sg = math.sin(g)
+    sg = ncs[s, k, 1, j]
     ny = -sg if s == 0 else sg
-    return (penetration_cs(s, data[s, k, F_GAP, j], math.cos(g), sg, data[s, k, F_YW, j],
+    return (penetration_cs(s, data[s, k, F_GAP, j], ncs[s, k, 0, j], sg, data[s, k, F_YW, j],
                            data[s, k, F_ZW, j], pose[P_Z0, j], pose[P_ROLL0, j], z, roll)
             - ny * (y - (y0 + j * dy)))
+
+
+@njit(cache=True)
+def node_cos_sin(data):
+    """``ncs[s, k, (cos, sin), j]`` of each table node's contact angle (the hidden-point search's
+    and the nodes' penetrations, :func:`_node_penetration`), computed once per table."""
+    n = data.shape[3]
+    ncs = np.zeros((2, 2, 2, n))
+    for s in range(2):
+        for k in range(2):
+            for j in range(n):
+                ncs[s, k, 0, j] = math.cos(data[s, k, F_GAMMA, j])
+                ncs[s, k, 1, j] = math.sin(data[s, k, F_GAMMA, j])
+    return ncs
 
 
 @njit(cache=True)
@@ -97,7 +110,7 @@ def hidden_candidates(data, hwin):
 
 
 @njit(cache=True, error_model="numpy")
-def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin, hnx):
+def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin, hnx, ncs):
     """The deepest contact point of wheel ``s`` that the table's two slots do not show at ``y``.
 
     A table keeps two points per wheel (tread, flange). Across a contact jump a slot switches
@@ -149,7 +162,7 @@ def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin, hnx):
                 shown = True
             if shown:
                 continue
-            dl = _node_penetration(s, k, j, data, pose, y0, dy, y, z, roll)
+            dl = _node_penetration(s, k, j, data, pose, y0, dy, y, z, roll, ncs)
             if dl > best_d:
                 best_d = dl
                 best_j = j
@@ -421,7 +434,7 @@ def _table_point(ud, s, k, data, pose, hz, tab, tpose, emap, nhs, st, pt):
                                tpose[P_ROLL0], st[W_CZ], st[W_ROLL])
     else:
         delta = _node_penetration(s, k, jn, data, pose, ud[H_Y0], ud[H_DY], st[W_CY], st[W_CZ],
-                                  st[W_ROLL])
+                                  st[W_ROLL], _node_cs(ud, data))
     if h0 > 0.0 and h1 > 0.0 and same:
         aref = (1.0 - wgt) * hz[s, k, 0, i0] + wgt * hz[s, k, 0, i0 + 1]
         bref = (1.0 - wgt) * hz[s, k, 1, i0] + wgt * hz[s, k, 1, i0 + 1]
@@ -454,6 +467,15 @@ def _table_point(ud, s, k, data, pose, hz, tab, tpose, emap, nhs, st, pt):
     pt[C_EW] = ew
 
 
+@njit(cache=True, inline="always")
+def _node_cs(ud, data):
+    """View ``ncs[s, k, (cos, sin), j]`` (:func:`node_cos_sin`), kept after the hidden-point
+    search's candidates (``H_OFF_HNX``)."""
+    n = data.shape[3]
+    o = int(ud[H_OFF_HNX]) + 8 * n
+    return ud[o:o + 8 * n].reshape((2, 2, 2, n))
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _hidden_point(ud, s, data, pose, hz, tab, emap, nhs, st, pt):
     """Fill ``pt`` with the point of wheel ``s`` that the table's two slots hide
@@ -464,8 +486,9 @@ def _hidden_point(ud, s, data, pose, hz, tab, emap, nhs, st, pt):
         return -1
     o = int(ud[H_OFF_HNX])
     hnx = ud[o:o + 8 * data.shape[3]].reshape((2, 2, 2, data.shape[3]))
+    ncs = _node_cs(ud, data)
     jh, kh, dh, edge = _hidden_node(s, data, pose, ud[H_Y0], ud[H_DY], st[W_CY], st[W_CZ],
-                                    st[W_ROLL], tab, int(st[W_I0]), st[W_WGT], hwin, hnx)
+                                    st[W_ROLL], tab, int(st[W_I0]), st[W_WGT], hwin, hnx, ncs)
     if edge:
         ud[H_HID_EDGE] += 1.0
     if jh < 0:
@@ -475,8 +498,8 @@ def _hidden_point(ud, s, data, pose, hz, tab, emap, nhs, st, pt):
         # at a node (t = jh) the pair's first entry is that node's own
         eh = _nht.entry_pair(emap, nhs, s, kh, jh, float(jh))[0]
     pt[C_GAMMA] = data[s, kh, F_GAMMA, jh]
-    pt[C_CG] = math.cos(pt[C_GAMMA])
-    pt[C_SG] = math.sin(pt[C_GAMMA])
+    pt[C_CG] = ncs[s, kh, 0, jh]
+    pt[C_SG] = ncs[s, kh, 1, jh]
     pt[C_YW] = data[s, kh, F_YW, jh]
     pt[C_ZW] = data[s, kh, F_ZW, jh]
     pt[C_R] = ud[H_R0] + data[s, kh, F_DR, jh]

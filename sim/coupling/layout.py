@@ -53,7 +53,8 @@ H_HID_EDGE = 48        # sticky count of evaluations whose hidden point lay on t
                        # last node (its load may be cut off there: widen hidden_window)
 H_OFF_SUSP = 49        # the suspension force elements' block (sim.suspension; 0: none)
 H_NA = 50              # mjData.act's length (the friction elements' states)
-H_OFF_HNX = 51         # per table node the hidden-point search's candidate nodes (kernel.hidden_candidates)
+H_OFF_HNX = 51         # per table node the hidden-point search's candidate nodes (kernel.hidden_candidates),
+                       # then the cosine and sine of each node's contact angle (kernel.node_cos_sin)
 H_OFF_XTAB = 52        # method "exact-table": the tabulated exact theory (xtab_block; 0: none)
 H_MARCH = 53           # FASTSIM's slip march: 0 Kalker's radial projection, 1 second order
 H_OFF_MEMO = 54        # the log's evaluation kept for the next step's first stage (memo_block; 0: none)
@@ -137,7 +138,7 @@ def userdata_size(n_table: int, gap_table=None, *, method: str | None = None,
     xws = XWS_SLOTS * xws_len(int(grid[0]), int(grid[1])) if method == "exact" else 0
     if method == "exact-table":
         xws = xtab_block(nu).size
-    return (_susp.MAX_BLOCK + DATA_BASE + 4 * NFIELD * n_table + NPOSE * n_table + 4 * 3 * n_table + 8 * n_table + MAX_WS * 4 * NOUT
+    return (_susp.MAX_BLOCK + DATA_BASE + 4 * NFIELD * n_table + NPOSE * n_table + 4 * 3 * n_table + 16 * n_table + MAX_WS * 4 * NOUT
             + MAX_WS * 2 * NOUT + NSCR + MEMO_LEN + (0 if gap_table is None else gap_table.size) + xws)
 
 

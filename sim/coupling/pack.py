@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 
 from .. import suspension as _susp
-from .kernel import hidden_candidates
+from .kernel import hidden_candidates, node_cos_sin
 from .layout import (DATA_BASE, H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FLEX, H_FNREF, H_G, H_HWIN, H_MARCH,
                      H_OFF_HNX, MARCHES,
                      H_LEN, H_MAGIC, H_METHOD, H_MU, H_MX, H_MY, H_N, H_NA, H_NH_M, H_NH_NE,
@@ -129,6 +129,8 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     ud[H_HWIN] = int(math.ceil(hidden_window / table.dy)) if hidden_window > 0 else 0
     ud[H_OFF_HNX] = off
     ud[off:off + 8 * n] = hidden_candidates(table.data, int(ud[H_HWIN])).ravel()
+    off += 8 * n
+    ud[off:off + 8 * n] = node_cos_sin(table.data).ravel()      # kernel._node_cs
     off += 8 * n
     ud[H_OFF_SCR] = off
     off += NSCR
