@@ -1,8 +1,8 @@
 """The shipped study scenes at the step they ship with: speed as a user gets it, and its floor.
 
 Each scene of ``sim/scenarios/study_*.toml`` is run as ``python -m sim run`` runs it
-(``sim.runner.run``: logging every 5 ms, body poses recorded, health checks; one core), its
-``realtime_factor`` (simulated s / wall s) taken from its summary; then the same model is stepped
+(``sim.runner.run``: logging every 5 ms, body poses recorded, health checks; one core), three
+times, the median of its summaries' ``realtime_factor`` (simulated s / wall s); then the same model is stepped
 on without logging (``mj_step(nstep=...)``) for the bare integration. The split per simulated
 second, at the run's final state, timing the compiled kernels in a loop (as bench_sim):
 "geometry" = the wheel-rail kernel with method "none" (contact points, penetration, Hertz, the
@@ -71,9 +71,13 @@ def _split(d, n: int = 4000) -> tuple[float, float, float]:
     return t_geo, max(t_full - t_geo, 0.0), t_susp
 
 
+#: runs of each scene as run; the table gives the median (the shared host stalls single runs)
+N_RUNS = 3
+
+
 def scene_row(name: str) -> dict:
     scn = scenario.load(SC / f"{name}.toml").replace(duration_s=SIM_S).validate()
-    summary, _ = runner.run(scn, None, record=True)
+    rts = [runner.run(scn, None, record=True)[0]["realtime_factor"] for _ in range(N_RUNS)]
     sim = runner.prepare(scn)
     m, d = sim.model, sim.data
     nstep = int(round(SIM_S / m.opt.timestep))
@@ -85,17 +89,19 @@ def scene_row(name: str) -> dict:
         t_geo, t_creep, t_susp = _split(d)
     evals = (4 if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1) / m.opt.timestep
     geo, creep, susp = t_geo * evals, t_creep * evals, t_susp * evals
-    return {"scene": name, "dt_ms": 1e3 * m.opt.timestep, "rt_run": summary["realtime_factor"],
+    return {"scene": name, "dt_ms": 1e3 * m.opt.timestep, "rt_run": statistics.median(rts),
+            "rt_runs": rts,
             "rt_bare": 1.0 / bare, "mujoco": max(bare - geo - creep - susp, 0.0), "geometry": geo,
             "creep": creep, "suspension": susp, "rt_floor": 1.0 / (geo + creep),
             "contacts": int(np.sum(np.nan_to_num(coupling.outputs(d.userdata)[:2, :, :, coupling.O_FN]) > 0)
                             + np.sum(np.nan_to_num(coupling.hidden_outputs(d.userdata)[:2, :, coupling.O_FN]) > 0))}
 
 
-def method_rt(name: str, method: str, sim_s: float) -> float:
-    """x real time of ``name`` run with ``method`` for ``sim_s`` simulated seconds."""
+def method_rt(name: str, method: str, sim_s: float, n: int = 1) -> float:
+    """x real time of ``name`` run with ``method`` for ``sim_s`` simulated seconds (median of
+    ``n`` runs)."""
     scn = scenario.load(SC / f"{name}.toml").replace(method=method, duration_s=sim_s).validate()
-    return runner.run(scn, None, record=True)[0]["realtime_factor"]
+    return statistics.median(runner.run(scn, None, record=True)[0]["realtime_factor"] for _ in range(n))
 
 
 def run() -> str:
@@ -106,11 +112,12 @@ def run() -> str:
     method_rt(names[0], "exact", 0.01)
     rows = [scene_row(n) for n in names]
     for r in rows:
-        r["rt_table"] = method_rt(r["scene"], "exact-table", SIM_S)
+        r["rt_table"] = method_rt(r["scene"], "exact-table", SIM_S, N_RUNS)
     rt_exact = method_rt("study_0.40", "exact", 1.0)
     out = ["## The study scenes at their shipped step (`sim/scenarios/study_*.toml`)", "",
            f"Each scene's {SIM_S:g} s run as `python -m sim run` runs it (logging, health checks; "
-           "FASTSIM 20x20, one core), then its integration alone and the split per simulated second "
+           f"FASTSIM 20x20, one core; the median of {N_RUNS} runs, whose range the line below the "
+           "table gives), then its integration alone and the split per simulated second "
            "(bench/bench_scenes.py explains each column). The floor: the contact evaluations alone.",
            "",
            "| scene | dt (ms) | loaded contacts at the end | x real time, as run | x real time, bare stepping | "
@@ -122,8 +129,11 @@ def run() -> str:
                    f"{r['mujoco']:.3f} | {r['suspension']:.3f} | {r['geometry']:.3f} | {r['creep']:.3f} | "
                    f"{r['rt_floor']:.1f} | {r['rt_table']:.1f} |")
     worst = min(rows, key=lambda r: r["rt_run"])
+    lo = min(min(r["rt_runs"]) for r in rows)
+    hi = max(max(r["rt_runs"]) for r in rows)
     out += ["", f"FASTSIM 20x20: slowest as run {worst['scene']} at {worst['rt_run']:.1f}x real time "
-            f"(aim 20x); median over the scenes {statistics.median(r['rt_run'] for r in rows):.1f}x. "
+            f"(its {N_RUNS} runs {', '.join(f'{x:.1f}' for x in worst['rt_runs'])}; aim 20x; single "
+            f"runs of all scenes {lo:.1f}-{hi:.1f}x); median over the scenes {statistics.median(r['rt_run'] for r in rows):.1f}x. "
             f"The tabulated exact theory: median {statistics.median(r['rt_table'] for r in rows):.1f}x. "
             f"The exact solver in the loop (20x20, warm-started; study_0.40, 1 s): {rt_exact:.2f}x."]
     return "\n".join(out) + "\n"

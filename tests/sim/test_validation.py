@@ -90,27 +90,23 @@ def test_time_domain_growth_rate_matches_the_least_damped_eigenvalue():
 
 
 def test_step_bounds_keep_a_margin_below_the_first_blow_up():
-    # sim.scenario.MAX_DT_S rests on the max-dt study of the six study scenes (10 s, FASTSIM,
-    # against RK4 0.25 ms; numbers in its comment). Held here on study_0.18, where RK4 fails
-    # first: RK4 at its bound gives the reference's outcome and keeps the reference's status
-    # at 1.5x the bound (1.5 ms); the first status change, at a larger step, is a blow-up
-    # reported as "diverged" with the numerical hint (measured: 2 ms off both rails inside the
-    # flange clearance, or 2.5 ms a force explosion, with the hidden-point search window of
-    # 0.5 / 2 mm; with the yaw lead's roll term: 2.5 ms both wheelsets lifted at
-    # |y| < 1 mm for 42 ms, then thrown off the table, which sim.runner reports as a blow-up,
-    # not a derailment). Euler keeps the reference's status up to 2x its bound (1 ms), and
-    # blows up at 1.5 ms.
+    # The max-dt study (10 s, FASTSIM, against RK4 0.25 ms; sim.scenario.MAX_DT_S) on
+    # study_0.18, the scene RK4 fails on first: RK4 at the scene's shipped step gives the
+    # reference's outcome; the first status change, at a larger step, is a blow-up reported as
+    # "diverged" with the numerical hint, and it lies beyond the shipped step. Euler keeps the
+    # reference's status up to 2x its bound (1 ms) and blows up at 1.5 ms.
     from sim import numerics
     scn = scenario.load(SC / "study_0.18.toml")
-    rk, eu = scenario.MAX_DT_S["RK4"], scenario.MAX_DT_S["Euler"]
+    shipped, eu = scn.options.timestep, scenario.MAX_DT_S["Euler"]
+    assert shipped <= scenario.MAX_DT_S["RK4"]
     res = numerics.max_stable_dt(scn, integrators=("RK4", "Euler"),
-                                 dts=(eu, rk, 1.5e-3, 2e-3, 2.5e-3, 3e-3), duration=10.0)
+                                 dts=(eu, 1e-3, shipped, 2e-3, 2.5e-3, 3e-3), duration=10.0)
     assert res["reference"]["status"] == "ok"
-    for integ, ok_to in (("RK4", 1.5 * rk), ("Euler", 2 * eu)):
+    for integ, ok_to in (("RK4", shipped), ("Euler", 2 * eu)):
         r = res["integrators"][integ]
         assert r["largest_same_status_dt"] >= ok_to - 1e-12, integ
         ch = r["first_status_change"]
         assert ch is not None and ch["dt"] > ok_to, integ
         bad = next(x for x in r["runs"] if x["dt"] == ch["dt"])
         assert bad["status"] == "diverged" and bad["status_reason"].startswith(runner.NUMERICAL), bad
-    assert res["integrators"]["RK4"]["largest_ok_dt"] >= rk
+    assert res["integrators"]["RK4"]["largest_ok_dt"] >= shipped
