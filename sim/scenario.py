@@ -113,7 +113,8 @@ MU_RANGE = (0.0, 2.0)
 #: against its longitudinal creep (its rate ~ creep stiffness / (V Iyy), so it is faster at
 #: lower speed and slower with ``spin_inertia_scale``) or its bounce on the Hertzian contact;
 #: ``python -m sim max-dt SCENE`` and sim.numerics.fastest_modes measure it. At 90 km/h the
-#: shipped study scenes' limits are 1.39 ms (study_0.18) to 2.55 ms (study_cone_0.40), and each
+#: shipped study scenes' limits are 1.65 ms (study_0.18 with its scaled axle inertia; 1.39 ms
+#: with the axle's own) to 2.55 ms (study_cone_0.40), and each
 #: scene ships a step inside its own limit whose half moves nothing it reports
 #: (tests/sim/test_shipped_step.py; docs/validation/vehicle.md, "What bounds the step").
 #:
@@ -165,6 +166,10 @@ class Scenario:
     #: overrides of the vehicle's parameter file: sorted ("section.key", value) pairs
     params: tuple[tuple[str, float], ...] = ()
     source: str = ""
+    #: (step, speed in km/h) the step was chosen for (None: the options' step at speed_kmh);
+    #: :meth:`step_at` scales from it, so a speed lowered, raised and lowered again lands on
+    #: the same step as lowered at once
+    step_ref: tuple[float, float] | None = None
 
     @property
     def speed(self) -> float:
@@ -176,24 +181,30 @@ class Scenario:
         has a rate ~ creep stiffness / (V Iyy) (sim/scenario.py, MAX_DT_S), so the step that is
         converged at the scenario's speed stays so at a lower one only scaled with V; above it
         the step is kept (the bounce mode does not depend on V)."""
-        dt = self.options.timestep
-        if 0.0 < v_kmh < self.speed_kmh:
-            return dt * v_kmh / self.speed_kmh
+        dt, v0 = self.step_ref or (self.options.timestep, self.speed_kmh)
+        if 0.0 < v_kmh < v0:
+            return dt * v_kmh / v0
         return dt
 
     def replace(self, **kw) -> "Scenario":
         """A copy with fields replaced; ``"params.<section>.<key>"`` keys override one vehicle
-        parameter each (added to, or replacing, this scenario's overrides). A lower
-        ``speed_kmh`` without a ``timestep`` scales the step with it (:meth:`step_at`)."""
+        parameter each (added to, or replacing, this scenario's overrides). A ``speed_kmh``
+        without a ``timestep`` takes the step :meth:`step_at` gives (scaled down below the speed
+        the step was chosen for); a ``timestep`` is chosen for the speed it comes with."""
         ov = {k[len(PARAMS_PREFIX):]: kw.pop(k) for k in list(kw) if k.startswith(PARAMS_PREFIX)}
         if ov:
             merged = dict(kw.pop("params", self.params))
             merged.update(ov)
             kw["params"] = tuple(sorted(merged.items()))
-        if "speed_kmh" in kw and "timestep" not in kw:
-            v = kw["speed_kmh"]
-            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
-                kw["timestep"] = self.step_at(float(v))
+        v = kw.get("speed_kmh", self.speed_kmh)
+        speed_ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        if "timestep" in kw:
+            t = kw["timestep"]
+            if speed_ok and isinstance(t, (int, float)) and not isinstance(t, bool):
+                kw["step_ref"] = (float(t), float(v))
+        elif "speed_kmh" in kw and speed_ok:
+            kw["step_ref"] = self.step_ref or (self.options.timestep, self.speed_kmh)
+            kw["timestep"] = self.step_at(float(v))
         opts = {k: kw.pop(k) for k in list(kw) if k in {f.name for f in dataclasses.fields(Options)}}
         s = dataclasses.replace(self, **kw)
         if opts:

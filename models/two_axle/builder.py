@@ -12,7 +12,7 @@ needs (:class:`Options`):
   ``Iyy / (sum r^2 k_xi)`` (``k_xi`` the longitudinal creep stiffness; 0.5 ms on the study
   scenes), the vehicle's fastest mode, which bounds RK4's step; a scale slows it, at a cost in
   the hunting the scene computes that docs/validation/vehicle.md measures (study_0.18: its
-  growth rate moves by 0.75 % at 1.25);
+  growth rate moves by 0.7 % at 1.25);
 * ``vertical = "elastic"`` (leaf springs on slide joints with stiffness, dry friction
   (``frictionloss``) and bump stops (joint ranges)) or ``"rigid"`` (no spring joint);
 * ``wheelsets = "free"`` (6-DOF free joints) or ``"fixed"`` (welded to the world: statics of

@@ -674,7 +674,8 @@ def memo_store(qpos, qvel, act, na, qfrc, ud):
     The runner evaluates the kernels at every logged state for the outputs; the next RK4
     step's first stage evaluates the callback at that same state (MuJoCo's mj_step starts with
     mj_forward), which :func:`memo_take` then answers from here: the same numbers, bit for bit
-    (MuJoCo's own passive forces are zero in these models, so adding the kept sum equals adding
+    (:func:`sim.coupling.pack` keeps a memo only for a model whose MuJoCo passive forces are
+    zero, e.g. not the flexible carbody's sprung hinge: adding the kept sum then equals adding
     its terms), one evaluation fewer per logged sample. Not for method "exact", whose warm
     starts make the callback's solve differ from the log's within the solver's tolerance."""
     o = int(ud[H_OFF_MEMO])

@@ -18,6 +18,15 @@ from .layout import (DATA_BASE, H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FLEX, H_FNREF
                      MEMO_LEN)
 from wheelrail.kernels import F_A, F_B, F_GAP, GAP_PRESENT, hertz_ab
 from wheelrail.nonhertz import table as _nht
+def _own_passive(model) -> bool:
+    """Whether MuJoCo adds passive forces of its own before the callback's (joint stiffness or
+    damping, e.g. the flexible carbody's bending hinge; tendons, gravity compensation, a fluid):
+    then the memo's kept sum would add in another order than the callback's terms
+    (:func:`sim.coupling.kernel.memo_store`), so the model gets none."""
+    return bool(np.any(model.jnt_stiffness) or np.any(model.dof_damping) or model.ntendon > 0
+                or np.any(model.body_gravcomp) or model.opt.density > 0.0 or model.opt.viscosity > 0.0)
+
+
 def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 20),
          flex: str = "three", march: str = "projection", fn_ref: float | None = None,
          chi: float | None = None,
@@ -134,7 +143,7 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     off += 8 * n
     ud[H_OFF_SCR] = off
     off += NSCR
-    if max(model.nq, model.nv, model.na) <= MEMO_DOF:
+    if max(model.nq, model.nv, model.na) <= MEMO_DOF and not _own_passive(model):
         ud[H_OFF_MEMO] = off            # flag 0: no evaluation kept yet
     off += MEMO_LEN
     if gap_table is not None:

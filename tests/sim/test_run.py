@@ -243,4 +243,16 @@ def test_the_logs_evaluation_serves_the_next_steps_first_stage_bit_for_bit():
     assert np.array_equal(sim.data.qpos, bare.data.qpos) and np.array_equal(sim.data.act, bare.data.act)
     nlog = len(ser["t"])
     calls = sim.data.userdata[coupling.H_NCALL]
-    assert calls == 4 * nstep + nlog - (nlog - 1) == bare.data.userdata[coupling.H_NCALL] + 1
+    # four stages a step, one evaluation a logged sample, one first stage fewer per sample but
+    # the last: 4 nstep + nlog - (nlog - 1)
+    assert nlog > 10 and calls == 4 * nstep + 1 == bare.data.userdata[coupling.H_NCALL] + 1
+
+
+def test_no_memo_where_mujoco_adds_passive_forces_of_its_own():
+    # the flexible carbody's bending hinge has stiffness and damping: MuJoCo's own passive force
+    # on it comes before the callback's, so the kept sum would add in another order (pack)
+    from sim import coupling, runner
+    scn = scenario.load(SCN)
+    assert runner.prepare(scn).data.userdata[coupling.H_OFF_MEMO] > 0
+    flex = runner.prepare(scn.replace(carbody="flexible").validate())
+    assert flex.data.userdata[coupling.H_OFF_MEMO] == 0

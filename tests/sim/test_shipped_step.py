@@ -79,7 +79,7 @@ def test_the_scaled_spin_inertia_moves_the_growth_rate_by_less_than_the_step_cri
     # the cost of study_0.18's spin_inertia_scale, against the axle's own inertia at a converged
     # step of each (0.75 ms: half the shipped step; with the own inertia 0.75 ms lies inside
     # its 1.39 ms limit): the same verdict and frequency, the growth rate within the shipped
-    # step's criterion (2 %; measured 0.75 % at 1.25, linear in the scale: 1.4 % at 1.5)
+    # step's criterion (2 %; measured 0.7 % at 1.25, linear in the scale: 1.4 % at 1.5)
     scn = scenario.load(SC / "study_0.18.toml")
     half = scn.options.timestep / 2
     s1, _ = runner.run(scn.replace(timestep=half).validate(), None, record=False)
@@ -98,3 +98,16 @@ def test_a_lower_speed_scales_the_step_down():
     assert scn.replace(speed_kmh=v / 3).options.timestep == pytest.approx(dt / 3)
     assert scn.replace(speed_kmh=2 * v).options.timestep == dt
     assert scn.replace(speed_kmh=v / 3, timestep=1e-4).options.timestep == 1e-4
+
+
+def test_the_step_scales_from_the_speed_it_was_chosen_for():
+    # lowered, raised and lowered again: the same step as lowered at once; a step given with
+    # a speed is chosen for that speed, and a lower one scales it
+    scn = scenario.load(SC / "study_0.40.toml")
+    dt, v = scn.options.timestep, scn.speed_kmh
+    once = scn.replace(speed_kmh=v / 2).options.timestep
+    assert scn.replace(speed_kmh=2 * v).replace(speed_kmh=v / 2).options.timestep == pytest.approx(once)
+    assert scn.replace(speed_kmh=v / 2).replace(speed_kmh=v).options.timestep == pytest.approx(dt)
+    own = scn.replace(timestep=1e-3)
+    assert own.replace(speed_kmh=v / 2).options.timestep == pytest.approx(5e-4)
+    assert own.replace(speed_kmh=v).options.timestep == pytest.approx(1e-3)

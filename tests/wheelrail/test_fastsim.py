@@ -204,7 +204,7 @@ def test_closed_form_adhesion_lead_is_the_march_s_own():
                 assert lead >= stick[j] - 1 or lead == 0 and gsy * gsy / 4 >= k * k
 
 
-@pytest.mark.parametrize("grid", [(20, 20), (7, 9), (1, 1), (40, 3), (3, 40)])
+@pytest.mark.parametrize("grid", [(20, 20), (7, 9), (1, 1), (40, 3), (3, 40), (6, 6), (5, 66), (4, 70)])
 @pytest.mark.parametrize("march", [0, 1])
 def test_closed_form_lead_totals_equal_the_element_march(grid, march):
     # the totals (closed-form lead, then the march) against the map (every element marched):
