@@ -1,7 +1,7 @@
 """The tabulated exact theory (method ``exact-table``): cost per contact beside FASTSIM and
 accuracy against extrapolated exact solves, per family, beside FASTSIM.
 
-Cost: ``exact_table_totals`` and ``fastsim_totals`` (20×20, parabolic bound, three
+Cost: ``exact_table_totals`` and ``fastsim_totals_ws`` (20×20, parabolic bound, three
 flexibilities) called from a numba loop over the 2000 hunting-like contacts of
 bench/bench_fastsim.py; median of 15 rounds, the two timed in turn within each, one core.
 
@@ -219,7 +219,7 @@ def run() -> str:
            "one core (aim: ≤ 1 µs):\n",
            "| kernel | µs per contact | relative to FASTSIM 20×20 |", "|---|---:|---:|",
            f"| exact_table_totals | {t_tab:.3f} | {t_tab / t_fs:.2f} |",
-           f"| fastsim_totals 20×20 | {t_fs:.3f} | 1.00 |", "",
+           f"| fastsim_totals_ws 20×20 | {t_fs:.3f} | 1.00 |", "",
            "Accuracy against the exact solver extrapolated from two grids; errors in μ·fn (Fx, Fy)",
            "and μ·fn·√(ab) (Mz), max / mean / 95th percentile (bench/bench_exact_table.py module",
            "doc for the case sets and families); a case misses when |ΔFx| or |ΔFy| > 0.01 or",

@@ -14,18 +14,22 @@ from numba import njit
 
 from wheelrail.creep import E_STEEL
 from wheelrail.creep import NU_STEEL as NU
-from wheelrail.kernels import (FASTSIM_MODIFIED_CODES, fastrip_totals, fastsim_totals,
-                               fastsim_totals_march, linear_totals, polach_totals)
+from wheelrail.kernels import (FASTSIM_MODIFIED_CODES, LANE_ROWS, fastrip_totals,
+                               fastsim_totals_march, fastsim_totals_ws, linear_totals,
+                               polach_totals)
 
 G = E_STEEL / (2 * (1 + NU))
 
 
 @njit   # not cached: a cached loop would keep the code of the kernels it was compiled with
-def _loop_fastsim(a, b, fn, xi, eta, phi, mx, my, bound, flex):
+def _loop_fastsim(a, b, fn, xi, eta, phi, mx, my, bound, flex, lanes=True):
+    """As the callback calls it: one workspace for all calls (``lanes=False``: a workspace too
+    narrow for the strips side by side, so they are marched one by one)."""
+    w = np.empty((LANE_ROWS, my if lanes else 0))
     s = 0.0
     for k in range(a.size):
-        fx, fy, mz = fastsim_totals(a[k], b[k], fn[k], xi[k], eta[k], phi[k], 0.3, G, NU,
-                                    mx, my, bound, flex)
+        fx, fy, mz = fastsim_totals_ws(a[k], b[k], fn[k], xi[k], eta[k], phi[k], 0.3, G, NU,
+                                       mx, my, bound, flex, w)
         s += fx + fy + mz
     return s
 
@@ -100,6 +104,10 @@ def run() -> str:
     for bound, bname in ((0, "fastsim (parabolic)"), (1, "fastsim-elliptic")):
         for m in (10, 20, 40):
             jobs.append((bname, f"{m}×{m}", _loop_fastsim, c6 + (m, m, bound, 0)))
+    for bound, bname in ((0, "fastsim (parabolic), strips one by one"),
+                         (1, "fastsim-elliptic, strips one by one")):
+        for m in (20, 40):
+            jobs.append((bname, f"{m}×{m}", _loop_fastsim, c6 + (m, m, bound, 0, False)))
     jobs.append(("fastsim, single flexibility", "20×20", _loop_fastsim, args + (0, 1)))
     for bound, bname in ((0, "fastsim, second-order march"),
                          (1, "fastsim-elliptic, second-order march")):
@@ -113,7 +121,10 @@ def run() -> str:
     out = ["## Creep forces per contact (time-stepping path)\n",
            "The totals kernels the force callback calls, each from a numba loop over 2000",
            "hunting-like contacts (a, b 3-7 mm, fn 30-80 kN, ξ, η ~ 1-2 ‰, φ ~ 0.3 1/m), one core;",
-           "median of 15 rounds, the kernels timed in turn within each round.",
+           "median of 15 rounds, the kernels timed in turn within each round. FASTSIM marches",
+           "its strips side by side (vectorised, from 12 strips on; wheelrail/_fastsim_kernels.py,",
+           "`_march_lanes`); the rows \"strips one by one\" time its scalar march on the same",
+           "contacts, the path below 12 strips.",
            "Aim: ≤ 3 µs per contact for FASTSIM 20×20.\n",
            "| method | grid | µs per call | relative to FASTSIM 20×20 |", "|---|---|---:|---:|"]
     for name, grid, us in rows:

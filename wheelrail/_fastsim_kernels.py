@@ -13,7 +13,9 @@ slip exactly, the bound is checked at the centre, and the forces are midpoint su
 adhesion solution is exact in x and the grid error of the linear limit is that of the
 midpoint rule across the strips, O(my^-2) (tests/wheelrail/test_fastsim.py measures it). The
 totals kernel sums the adhesion zone at a strip's leading edge in closed form instead of
-element by element (parabolic bound; the same tractions to round-off). In
+element by element (parabolic bound) and, with Kalker's projection and 12 strips or more,
+marches the strips side by side, one strip a vector lane (:func:`_march_lanes`); both give
+the tractions of the element-by-element march to round-off. In
 a slip zone ``march=0`` projects radially onto the bound (Kalker), first order in the element
 size there; ``march=1`` follows the limit of that projection to second order (:func:`_advance`). The
 bound's pressure is scaled so that its discrete integral equals ``fn`` exactly; hence
@@ -285,16 +287,30 @@ def _lead_bound(n, s, dx, qy, ia2, gmax):
     return gmax * (qy - x * x * ia2)
 
 
-@njit(cache=True)   # strict arithmetic: the totals must not depend on the caller
+@njit(cache=True, inline="always")
+def _lead_moments(n):
+    """Sums over the first ``n`` element centres ``u_i = (i + 1/2)``, in element sizes: of
+    ``u``, ``u^2`` and ``u^3``."""
+    return n * n / 2.0, n * n * n / 3.0 - n / 12.0, n * n * n * n / 4.0 - n * n / 8.0
+
+
+@njit(cache=True, inline="always")
 def _lead_sums(n, A, gy, gsy, s, dx):
+    """:func:`_lead_sums_m` with the moments of ``n`` elements."""
+    return _lead_sums_m(n, _lead_moments(n), A, gy, gsy, s, dx)
+
+
+@njit(cache=True)   # strict arithmetic: the totals must not depend on the caller
+def _lead_sums_m(n, mom, A, gy, gsy, s, dx):
     """The adhesion solution's sums over a strip's first ``n`` elements (centres
-    ``u_i = s - x_i = (i + 1/2) dx``) and its traction at element ``n - 1``: (sum px,
-    sum py, sum x py, px, py); :func:`_adhesion_lead` gives the formulas."""
+    ``u_i = s - x_i = (i + 1/2) dx``; ``mom`` = :func:`_lead_moments` of n) and its traction at
+    element ``n - 1``: (sum px, sum py, sum x py, px, py); :func:`_adhesion_lead` gives the
+    formulas."""
     if n == 0:
         return 0.0, 0.0, 0.0, 0.0, 0.0
-    u1 = dx * n * n / 2.0                                    # sum u_i
-    u2 = dx * dx * (n * n * n / 3.0 - n / 12.0)              # sum u_i^2
-    u3 = dx * dx * dx * (n * n * n * n / 4.0 - n * n / 8.0)  # sum u_i^3
+    u1 = dx * mom[0]                                         # sum u_i
+    u2 = dx * dx * mom[1]                                    # sum u_i^2
+    u3 = dx * dx * dx * mom[2]                               # sum u_i^3
     c = gy + gsy * s
     spy = -c * u1 + 0.5 * gsy * u2
     sxpy = s * spy + c * u2 - 0.5 * gsy * u3
@@ -302,11 +318,107 @@ def _lead_sums(n, A, gy, gsy, s, dx):
     return -A * u1, spy, sxpy, -A * u, -c * u + 0.5 * gsy * u * u
 
 
+#: rows of the vectorised march's workspace (:func:`_march_lanes`), each of length my
+LANE_ROWS = 11
+#: fewest strips the vectorised march takes: with fewer, LLVM's vector loop (four lanes, three
+#: interleaved, on AVX2) does not run, and the strips' scalar march is faster (1.3-1.5x at
+#: my = 8-11, 20 elements a strip; from 12 strips on the lanes are 1.2-2x faster, bench_fastsim)
+LANES_MIN_MY = 12
+
+
+@njit(cache=True, error_model="numpy")   # numpy's error model: no branch per division, so
+def _march_lanes(n0, mx, my, bound, gmax, ia2, w):   # LLVM vectorises the loop over strips
+    """The march of every strip from element ``n0`` on, the strips side by side (each strip is
+    a lane of the inner loop; AVX2 runs four at once), Kalker's radial projection in slip.
+    ``w`` holds per strip (rows of length my): 0 s, 1 dx, 2 1 - (y/b)^2, 3 dp_x per element,
+    4-5 dp_y's coefficients, 6-7 the traction at element n0 - 1, 8-10 the sums of px, py, x py
+    over the elements before n0; the march adds its elements to rows 8-10. Every lane runs
+    every element: the adhesion test selects (no branch), so an adhering element costs what a
+    slipping one does. The same tractions as :func:`_pair_step` to round-off."""
+    S = w[0]
+    DX = w[1]
+    QY = w[2]
+    DPX = w[3]
+    DPY0 = w[4]
+    DPY1 = w[5]
+    PX = w[6]
+    PY = w[7]
+    SX = w[8]
+    SY = w[9]
+    SXY = w[10]
+    for i in range(n0, mx):
+        fi = i + 0.5
+        h = 0.5 if i == 0 else 1.0            # leading edge to the first centre: half a step
+        c = 0.25 if i == 0 else 0.5           # the slip at the step's middle
+        for j in range(my):
+            dx = DX[j]
+            x = S[j] - fi * dx
+            q = QY[j] - x * x * ia2
+            if bound == 0:
+                g = max(gmax * q, 0.0)
+            else:
+                g = gmax * math.sqrt(max(q, 0.0))
+            qx = PX[j] + h * DPX[j]
+            qq = PY[j] + h * (DPY0[j] + DPY1[j] * (x + c * dx))
+            n2 = qx * qx + qq * qq
+            f = 1.0 if n2 <= g * g else g / math.sqrt(n2)
+            px = qx * f
+            py = qq * f
+            PX[j] = px
+            PY[j] = py
+            SX[j] += px
+            SY[j] += py
+            SXY[j] += x * py
+
+
+@njit(cache=True)   # strict arithmetic: the totals must not depend on the caller
+def _lanes_totals(a, b, mx, my, bound, gx, gsx, gy, gsy, gmax, ia2, n0, w):
+    """FASTSIM totals by :func:`_march_lanes` in the workspace ``w`` (LANE_ROWS x my): every
+    strip's first ``n0`` elements in closed form (they adhere: n0 is the smallest lead of
+    :func:`_adhesion_lead`), the rest marched side by side."""
+    dy = 2.0 * b / my
+    mom = _lead_moments(n0)
+    for j in range(my):
+        yj, qy, s, dx, dpxa, _dpxb, dpy0, dpy1 = _pair_setup(j, a, b, dy, mx, my, gx, gsx, gy, gsy)
+        w[0, j] = s
+        w[1, j] = dx
+        w[2, j] = qy
+        w[3, j] = dpxa
+        w[4, j] = dpy0
+        w[5, j] = dpy1
+        sx, sy, sxy, px, py = _lead_sums_m(n0, mom, gx + gsx * yj, gy, gsy, s, dx)
+        w[6, j] = px
+        w[7, j] = py
+        w[8, j] = sx
+        w[9, j] = sy
+        w[10, j] = sxy
+    _march_lanes(n0, mx, my, bound, gmax, ia2, w)
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for j in range(my):
+        yj = -b + (j + 0.5) * dy
+        wj = w[1, j] * dy
+        fx += w[8, j] * wj
+        fy += w[9, j] * wj
+        mz += (w[10, j] - yj * w[8, j]) * wj
+    return fx, fy, mz
+
+
 @njit(cache=True)
 def fastsim_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex):
     """FASTSIM totals (fx, fy, mz) with Kalker's radial projection in slip (the simulation's
     kernel): :func:`fastsim_totals_march` with ``march = 0``."""
-    return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 0)
+    return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 0,
+                   np.empty((LANE_ROWS, my)))
+
+
+@njit(cache=True)
+def fastsim_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, w):
+    """:func:`fastsim_totals` in the caller's workspace ``w`` (LANE_ROWS x my floats, contents
+    irrelevant, overwritten): the same numbers without an allocation per call. A workspace of
+    fewer than my columns takes the strips' march one by one (the same totals to round-off)."""
+    return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 0, w)
 
 
 @njit(cache=True)
@@ -315,21 +427,25 @@ def fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex,
     1 second order; :func:`_advance`). Each march is compiled with its constant (inlined), so
     the projection runs exactly the code of :func:`fastsim_totals`."""
     if march == 1:
-        return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 1)
-    return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 0)
+        return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 1,
+                       np.empty((LANE_ROWS, 0)))
+    return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 0,
+                   np.empty((LANE_ROWS, my)))
 
 
 @njit(cache=True, inline="always")
-def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
-    """FASTSIM totals (fx, fy, mz), rail on wheel, slip march ``march`` (:func:`_advance`);
-    allocates nothing. The tractions of :func:`fastsim_map` (tests hold the two equal to
-    round-off). With the parabolic bound each strip's leading adhesion zone is summed in
-    closed form (:func:`_adhesion_lead`, :func:`_lead_sums`) and the march starts at its last
-    element: on the study scenes' own contacts 60-80 % of the elements adhere from the leading
-    edge. Strips y and -y share their half-length and element size, so they are marched
-    together, and two such pairs per loop: four independent dependency chains (the
-    projection's sqrt and division are long-latency), 1.3x faster than one pair at 20x20
-    (bench_fastsim, measured side by side)."""
+def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march, w):
+    """FASTSIM totals (fx, fy, mz), rail on wheel, slip march ``march`` (:func:`_advance`),
+    ``w`` the workspace of march 0. The tractions of :func:`fastsim_map` (tests hold the two
+    equal to round-off). With the parabolic bound a strip's leading adhesion zone is summed in
+    closed form (:func:`_adhesion_lead`, :func:`_lead_sums`): on the study scenes' own contacts
+    60-80 % of the elements adhere from the leading edge.
+
+    March 0 (Kalker's projection) on LANES_MIN_MY strips or more, with a workspace ``w`` of my
+    columns: the strips side by side (:func:`_lanes_totals`), from the lead all strips share on. Otherwise strip by strip,
+    each from its own lead; strips y and -y
+    share their half-length and element size, so they are marched together, two such pairs per
+    loop (four dependency chains for the long-latency sqrt and division)."""
     if fn <= 0.0 or mu <= 0.0:
         # without load or friction nothing is transmitted
         return 0.0, 0.0, 0.0
@@ -342,10 +458,17 @@ def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march):
     al = k * k - 0.25 * gsy * gsy
     be = gy * gsy
     h2al = 0.5 / al if al > 0.0 else 0.0
+    npair = (my + 1) // 2
+    if march == 0 and my >= LANES_MIN_MY and w.shape[1] >= my:
+        # every strip's first n0 elements adhere, n0 the outermost pair's lead: a strip's lead
+        # shrinks with |dp_x/dx| = |gx + gsx y| and grows with its half-length, and the
+        # outermost strips have the largest |y| and the smallest half-length
+        y0, _q, s0, _d, _pa, _pb, _p0, _p1 = _pair_setup(0, a, b, dy, mx, my, gx, gsx, gy, gsy)
+        n0 = _pair_lead(bound, gx, gsx, gy, be, al, h2al, y0, s0, mx)
+        return _lanes_totals(a, b, mx, my, bound, gx, gsx, gy, gsy, gmax, ia2, n0, w)
     fx = 0.0
     fy = 0.0
     mz = 0.0
-    npair = (my + 1) // 2
     odd = my % 2 == 1                        # the middle strip of an odd count has no partner
     j = 0
     while j < npair:
@@ -521,10 +644,11 @@ def fastsim_map_m(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march,
 @njit(cache=True)
 def fastsim_batch(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, out, march=0):
     """Totals for arrays of cases (1-D, equal length); out has shape (n, 3)."""
+    w = np.empty((LANE_ROWS, my))
     for k in range(a.size):
         if march == 0:
-            f = fastsim_totals(a[k], b[k], fn[k], xi[k], eta[k], phi[k], mu[k], G, nu,
-                               mx, my, bound, flex)
+            f = fastsim_totals_ws(a[k], b[k], fn[k], xi[k], eta[k], phi[k], mu[k], G, nu,
+                                  mx, my, bound, flex, w)
         else:
             f = fastsim_totals_march(a[k], b[k], fn[k], xi[k], eta[k], phi[k], mu[k], G, nu,
                                      mx, my, bound, flex, march)

@@ -11,7 +11,8 @@ Normal contact: :func:`hertz_ab` (Hertz semi-axes and approach), :func:`hertz_cu
 
 Tangential contact, totals ``(fx, fy, mz)`` rail on wheel (docs/conventions.md):
 :func:`linear_totals` (Kalker's linear theory), :func:`fastsim_totals` (FASTSIM, parabolic or
-elliptic traction bound, three, one or blended flexibilities; :func:`fastsim_totals_march` with
+elliptic traction bound, three, one or blended flexibilities; :func:`fastsim_totals_ws` the same
+in a caller's workspace of :data:`LANE_ROWS` x my floats; :func:`fastsim_totals_march` with
 a choice of slip march), :func:`polach_totals` (Polach),
 :func:`fastrip_totals` (FaStrip), :func:`exact_totals` and, with a per-contact workspace (warm start),
 :func:`exact_totals_ws` (Kalker's exact theory; :func:`workspace_shape`, :func:`new_workspace`,
@@ -28,7 +29,7 @@ from __future__ import annotations
 from typing import Callable, NamedTuple
 
 from ._fastrip_kernels import fastrip_totals
-from ._fastsim_kernels import fastsim_totals, fastsim_totals_march
+from ._fastsim_kernels import LANE_ROWS, fastsim_totals, fastsim_totals_march, fastsim_totals_ws
 from ._hertz_kernels import curvatures as hertz_curvatures
 from ._hertz_kernels import hertz_ab
 from ._kalker_kernels import linear_totals
@@ -105,7 +106,7 @@ __all__ = ["CreepMethod", "CREEP_METHODS", "METHOD_IDS", "METHOD_NAMES", "CONTAC
            "GAP_ABSENT", "GAP_PRESENT", "GAP_TOUCH",
            "NFIELD", "NPOSE", "P_ROLL0", "P_Z0", "lookup", "penetration", "penetration_cs", "yaw_lead",
            "yaw_lead_cs",
-           "hertz_ab", "hertz_curvatures", "linear_totals", "fastsim_totals", "fastsim_totals_march", "polach_totals",
+           "hertz_ab", "hertz_curvatures", "linear_totals", "fastsim_totals", "fastsim_totals_ws", "LANE_ROWS", "fastsim_totals_march", "polach_totals",
            "fastrip_totals",
            "TOTALS_MEMORY", "exact_totals", "exact_totals_ws", "workspace_shape", "new_workspace",
            "hertz_grid", "kernel_tables", "norm_solve", "solve_hertz_nb",

@@ -20,6 +20,7 @@ from .._rotation import quat2mat
 from .layout import (H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FAIL, H_FAIL_CALL, H_FAIL_INFO, H_FLEX,
                      H_FNREF, H_G, H_HID_EDGE, H_HWIN, H_MARCH, H_METHOD, H_MU, H_MX, H_MY, H_N, H_NCALL,
                      H_NH_FALLBACK, H_NH_M, H_NH_NE, H_NU, H_NWS, H_OFF_DATA, H_OFF_HID, H_OFF_HNX, H_OFF_MEMO,
+                     H_OFF_LANES,
                      MEMO_DOF,
                      H_OFF_HZ, H_OFF_NH, H_OFF_OUT, H_OFF_POSE, H_OFF_SCR, H_OFF_SUSP,
                      H_OFF_XTAB, H_OFF_XWS, H_R0, H_STATUS, H_V, H_VMIN, H_XWARM, H_Y0, MAX_WS,
@@ -32,6 +33,7 @@ from wheelrail.kernels import (EPSILON_KP, F_A, F_B, F_BRANCH, F_DR, F_GAMMA, F_
                                fastsim_totals_march, M_FASTSIM_MODIFIED, M_POLACH, M_FASTRIP,
                                polach_totals, fastrip_totals,
                                M_NONE, NFIELD, NPOSE, P_ROLL0, P_Z0, fastsim_totals, hertz_ab,
+                               LANE_ROWS, fastsim_totals_ws,
                                linear_totals, lookup, penetration_cs, yaw_lead_cs)
 from wheelrail.kernels import FASTSIM_MODIFIED_CODES
 from wheelrail.kernels import exact_totals as _exact_totals
@@ -199,7 +201,9 @@ def creep_totals(ud, slot, warm, a, b, fn, xi, eta, phi):
         if ud[H_MARCH] > 0.0:
             return fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound,
                                         int(ud[H_FLEX]), 1)
-        return fastsim_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, int(ud[H_FLEX]))
+        o = int(ud[H_OFF_LANES])
+        return fastsim_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, int(ud[H_FLEX]),
+                                 ud[o:o + LANE_ROWS * my].reshape((LANE_ROWS, my)))
     if method == M_EXACT:
         if warm and ud[H_XWARM] > 0.0 and ud[H_OFF_XWS] > 0.0:
             pn_, px_, py_, DX_, DF_, Mt_, st_, W_ = _xws(ud, slot, mx, my)

@@ -19,7 +19,7 @@ from numba import njit
 
 from .. import suspension as _susp
 from wheelrail.creep import NU_STEEL
-from wheelrail.kernels import CONTACT_IDS, METHOD_IDS, NFIELD, NPOSE
+from wheelrail.kernels import CONTACT_IDS, LANE_ROWS, METHOD_IDS, NFIELD, NPOSE
 from wheelrail.kernels import TOTALS_MEMORY as _XMEM
 from wheelrail.kernels import workspace_shape as _xshape
 
@@ -58,8 +58,9 @@ H_OFF_HNX = 51         # per table node the hidden-point search's candidate node
 H_OFF_XTAB = 52        # method "exact-table": the tabulated exact theory (xtab_block; 0: none)
 H_MARCH = 53           # FASTSIM's slip march: 0 Kalker's radial projection, 1 second order
 H_OFF_MEMO = 54        # the log's evaluation kept for the next step's first stage (memo_block; 0: none)
+H_OFF_LANES = 55       # FASTSIM's workspace (wheelrail.kernels.fastsim_totals_ws): LANE_ROWS x my
 FAIL_FIELDS = ("wheelset", "side", "point", "a", "b", "fn", "xi", "eta", "phi")
-HEADER = 55
+HEADER = 56
 WS_BASE = HEADER          # per wheelset: qadr, dadr, spin_dadr (-1: prescribed), omega_presc
 WS_LEN = 8
 MAX_WS = 2
@@ -132,14 +133,16 @@ def _xws(ud, slot, mx, my):
 def userdata_size(n_table: int, gap_table=None, *, method: str | None = None,
                   grid=(20, 20), nu: float = NU_STEEL) -> int:
     """userdata length for a contact table of ``n_table`` nodes (plus a gap table, if any; plus
-    the exact solver's per-contact workspaces for ``method="exact"`` on ``grid``, or the
+    FASTSIM's workspace on ``grid``; plus the exact solver's per-contact workspaces for
+    ``method="exact"`` on ``grid``, or the
     tabulated exact theory for ``nu`` with ``method="exact-table"``; plus room for
     the suspension elements' block, :data:`sim.suspension.MAX_BLOCK`)."""
     xws = XWS_SLOTS * xws_len(int(grid[0]), int(grid[1])) if method == "exact" else 0
     if method == "exact-table":
         xws = xtab_block(nu).size
     return (_susp.MAX_BLOCK + DATA_BASE + 4 * NFIELD * n_table + NPOSE * n_table + 4 * 3 * n_table + 16 * n_table + MAX_WS * 4 * NOUT
-            + MAX_WS * 2 * NOUT + NSCR + MEMO_LEN + (0 if gap_table is None else gap_table.size) + xws)
+            + MAX_WS * 2 * NOUT + NSCR + LANE_ROWS * int(grid[1]) + MEMO_LEN
+            + (0 if gap_table is None else gap_table.size) + xws)
 
 
 # ---- readers of a packed userdata ----------------------------------------------------------

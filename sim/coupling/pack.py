@@ -15,7 +15,7 @@ from .layout import (DATA_BASE, H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FLEX, H_FNREF
                      H_OFF_OUT, H_OFF_POSE, H_OFF_SCR, H_OFF_SUSP, H_OFF_XTAB, H_OFF_XWS, H_R0, H_V,
                      H_VMIN, H_XWARM, H_Y0, HEADER, MAGIC, MAX_WS, METHODS, NOUT, NSCR, WS_BASE,
                      WS_LEN, XWS_SLOTS, userdata_size, xtab_block, xws_len, H_OFF_MEMO, MEMO_DOF,
-                     MEMO_LEN)
+                     MEMO_LEN, H_OFF_LANES, LANE_ROWS)
 from wheelrail.kernels import F_A, F_B, F_GAP, GAP_PRESENT, hertz_ab
 from wheelrail.nonhertz import table as _nht
 def _own_passive(model) -> bool:
@@ -143,6 +143,8 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     off += 8 * n
     ud[H_OFF_SCR] = off
     off += NSCR
+    ud[H_OFF_LANES] = off
+    off += LANE_ROWS * my
     if max(model.nq, model.nv, model.na) <= MEMO_DOF and not _own_passive(model):
         ud[H_OFF_MEMO] = off            # flag 0: no evaluation kept yet
     off += MEMO_LEN

@@ -204,17 +204,45 @@ def test_closed_form_adhesion_lead_is_the_march_s_own():
                 assert lead >= stick[j] - 1 or lead == 0 and gsy * gsy / 4 >= k * k
 
 
+def test_outermost_pair_has_the_smallest_lead():
+    # the vectorised march (march 0) takes every strip's first n0 elements in closed form, n0
+    # the outermost pair's lead: it must not exceed any strip's own lead (_adhesion_lead)
+    for mx, my in [(20, 20), (7, 9), (40, 3), (5, 66)]:
+        for a, b, fn, xi, eta, phi, mu in _random_cases(1000, 13):
+            gx, gsx, gy, gsy = fk._slip_gains(a, b, fn, xi, eta, phi, mu, G, NU, 0)
+            k = fk._bound_scale(a, b, fn, mu, mx, my, 0) / a ** 2
+            al = k * k - gsy * gsy / 4
+            h2al = 0.5 / al if al > 0 else 0.0
+            dy = 2 * b / my
+            leads = []
+            for j in range(my):
+                y = -b + (j + 0.5) * dy
+                s = a * math.sqrt(1 - (y / b) ** 2)
+                leads.append(fk._adhesion_lead(gx + gsx * y, gy, gy * gsy, al, h2al, s,
+                                               mx / (2 * s), mx))
+            y0 = -b + 0.5 * dy
+            n0 = fk._pair_lead(0, gx, gsx, gy, gy * gsy, al, h2al, y0,
+                               a * math.sqrt(1 - (y0 / b) ** 2), mx)
+            assert n0 == min(leads), (a, b, xi, eta, phi)
+
+
 @pytest.mark.parametrize("grid", [(20, 20), (7, 9), (1, 1), (40, 3), (3, 40), (6, 6), (5, 66), (4, 70)])
-@pytest.mark.parametrize("march", [0, 1])
-def test_closed_form_lead_totals_equal_the_element_march(grid, march):
-    # the totals (closed-form lead, then the march) against the map (every element marched):
-    # equal to round-off on random patches, parabolic bound
+@pytest.mark.parametrize("march,bound", [(0, 0), (1, 0), (0, 1), (1, 1)])
+def test_closed_form_lead_totals_equal_the_element_march(grid, march, bound):
+    # the totals (closed-form lead, then the march: side by side across strips for march 0,
+    # paired for march 1) against the map (every element marched, strip by strip): equal to
+    # round-off on random patches
     mx, my = grid
     for a, b, fn, xi, eta, phi, mu in _random_cases(500, 12):
-        t = fk.fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, 0, 0, march)
+        t = fk.fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, bound, 0, march)
         arrs = [np.empty((mx, my)) for _ in range(5)] + [np.empty((mx, my), dtype=bool)]
-        m = fk.fastsim_map_m(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, 0, 0, march, *arrs)
+        m = fk.fastsim_map_m(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, bound, 0, march, *arrs)
         assert np.max(np.abs(np.subtract(t, m))) <= 1e-12 * mu * fn
+        if march == 0:
+            # a workspace too narrow for the lanes: the strips' own march, the same totals
+            s = fk.fastsim_totals_ws(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, bound, 0,
+                                     np.empty((fk.LANE_ROWS, 0)))
+            assert np.max(np.abs(np.subtract(s, m))) <= 1e-12 * mu * fn
 
 
 @pytest.mark.parametrize("mx,my", [(20, 20), (1, 1), (7, 2), (3, 1024), (5, 1100)])
