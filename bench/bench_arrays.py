@@ -34,10 +34,11 @@ def _loop_linear(a, b, fn, xi, eta, phi, mu, g, nu, mx, my):
 
 @njit   # not cached: a cached loop would keep the code of the kernels it was compiled with
 def _loop_fastsim(a, b, fn, xi, eta, phi, mu, g, nu, mx, my, bound):
+    w = np.empty((K.LANE_ROWS, my))          # one workspace, as the force callback keeps it
     s = 0.0
     for k in range(a.size):
-        fx, fy, mz = K.fastsim_totals(a[k], b[k], fn[k], xi[k], eta[k], phi[k], mu, g, nu, mx, my,
-                                      bound, 0)
+        fx, fy, mz = K.fastsim_totals_ws(a[k], b[k], fn[k], xi[k], eta[k], phi[k], mu, g, nu, mx,
+                                         my, bound, 0, w)
         s += fx + fy + mz
     return s
 

@@ -1,10 +1,12 @@
 """The shipped study scenes at the step they ship with: speed as a user gets it, and its floor.
 
 Each scene of ``sim/scenarios/study_*.toml`` is run as ``python -m sim run`` runs it
-(``sim.runner.run``: logging every 5 ms, body poses recorded, health checks; one core), three
-times, the median of its summaries' ``realtime_factor`` (simulated s / wall s); then the same model is stepped
-on without logging (``mj_step(nstep=...)``) for the bare integration. The split per simulated
-second, at the run's final state, timing the compiled kernels in a loop (as bench_sim):
+(``sim.runner.run``: logging every 5 ms, body poses recorded, health checks; one core),
+``N_RUNS`` times, the median of its summaries' ``realtime_factor`` (simulated s / wall s); the
+same model stepped on without logging (``mj_step(nstep=...)``) for the bare integration, the
+median of as many. The runs go round the scenes in turn (the shared host stalls for seconds:
+in turn, a stall takes one run of several scenes, not every run of one). The split per simulated
+second, at the bare run's final state, timing the compiled kernels in a loop (as bench_sim):
 "geometry" = the wheel-rail kernel with method "none" (contact points, penetration, Hertz, the
 hidden-point search), "creep forces" = the kernel with the scene's method minus "geometry",
 "suspension" = the force elements, each times the evaluations per simulated second (4 per RK4
@@ -71,13 +73,15 @@ def _split(d, n: int = 4000) -> tuple[float, float, float]:
     return t_geo, max(t_full - t_geo, 0.0), t_susp
 
 
-#: runs of each scene as run; the table gives the median (the shared host stalls single runs)
-N_RUNS = 3
+#: runs of each scene as run (and of its bare stepping, and of exact-table); the table gives the
+#: medians. The runs go round the scenes in turn, so that a stall of the shared host (seconds at
+#: a time) takes one run of several scenes rather than every run of one.
+N_RUNS = 5
 
 
-def scene_row(name: str) -> dict:
+def _bare(name: str) -> tuple[float, object]:
+    """Wall s per simulated s of the scene's integration alone (no logging), and its data."""
     scn = scenario.load(SC / f"{name}.toml").replace(duration_s=SIM_S).validate()
-    rts = [runner.run(scn, None, record=True)[0]["realtime_factor"] for _ in range(N_RUNS)]
     sim = runner.prepare(scn)
     m, d = sim.model, sim.data
     nstep = int(round(SIM_S / m.opt.timestep))
@@ -85,16 +89,37 @@ def scene_row(name: str) -> dict:
         mujoco.mj_step(m, d, nstep=nstep // 10)             # run-in, outside the timing
         t0 = time.perf_counter()
         mujoco.mj_step(m, d, nstep=nstep)
-        bare = (time.perf_counter() - t0) / SIM_S          # wall s per simulated s
+        return (time.perf_counter() - t0) / SIM_S, sim
+
+
+def scene_rows(names: list[str]) -> list[dict]:
+    """Per scene: the runs as run and the bare stepping (each N_RUNS times, round the scenes in
+    turn), the split of the last bare run's final state."""
+    scns = {n: scenario.load(SC / f"{n}.toml").replace(duration_s=SIM_S).validate() for n in names}
+    rts = {n: [] for n in names}
+    bares = {n: [] for n in names}
+    last = {}
+    for _ in range(N_RUNS):
+        for n in names:
+            rts[n].append(runner.run(scns[n], None, record=True)[0]["realtime_factor"])
+        for n in names:
+            b, last[n] = _bare(n)
+            bares[n].append(b)
+    rows = []
+    for n in names:
+        sim = last[n]
+        m, d = sim.model, sim.data
+        bare = statistics.median(bares[n])
         t_geo, t_creep, t_susp = _split(d)
-    evals = (4 if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1) / m.opt.timestep
-    geo, creep, susp = t_geo * evals, t_creep * evals, t_susp * evals
-    return {"scene": name, "dt_ms": 1e3 * m.opt.timestep, "rt_run": statistics.median(rts),
-            "rt_runs": rts,
-            "rt_bare": 1.0 / bare, "mujoco": max(bare - geo - creep - susp, 0.0), "geometry": geo,
-            "creep": creep, "suspension": susp, "rt_floor": 1.0 / (geo + creep),
-            "contacts": int(np.sum(np.nan_to_num(coupling.outputs(d.userdata)[:2, :, :, coupling.O_FN]) > 0)
-                            + np.sum(np.nan_to_num(coupling.hidden_outputs(d.userdata)[:2, :, coupling.O_FN]) > 0))}
+        evals = (4 if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1) / m.opt.timestep
+        geo, creep, susp = t_geo * evals, t_creep * evals, t_susp * evals
+        rows.append({"scene": n, "dt_ms": 1e3 * m.opt.timestep, "rt_run": statistics.median(rts[n]),
+                     "rt_runs": rts[n], "rt_bare": 1.0 / bare,
+                     "mujoco": max(bare - geo - creep - susp, 0.0), "geometry": geo,
+                     "creep": creep, "suspension": susp, "rt_floor": 1.0 / (geo + creep),
+                     "contacts": int(np.sum(np.nan_to_num(coupling.outputs(d.userdata)[:2, :, :, coupling.O_FN]) > 0)
+                                     + np.sum(np.nan_to_num(coupling.hidden_outputs(d.userdata)[:2, :, coupling.O_FN]) > 0))})
+    return rows
 
 
 def method_rt(name: str, method: str, sim_s: float, n: int = 1) -> float:
@@ -107,18 +132,23 @@ def method_rt(name: str, method: str, sim_s: float, n: int = 1) -> float:
 def run() -> str:
     series.warm_up()
     names = sorted(p.stem for p in SC.glob("study_*.toml"))
-    scene_row(names[0])                                     # JIT and caches, outside the timing
+    scene_rows(names[:1])                                   # JIT and caches, outside the timing
     method_rt(names[0], "exact-table", 0.05)
     method_rt(names[0], "exact", 0.01)
-    rows = [scene_row(n) for n in names]
+    rows = scene_rows(names)
+    tables = {r["scene"]: [] for r in rows}
+    for _ in range(N_RUNS):
+        for r in rows:
+            tables[r["scene"]].append(method_rt(r["scene"], "exact-table", SIM_S))
     for r in rows:
-        r["rt_table"] = method_rt(r["scene"], "exact-table", SIM_S, N_RUNS)
+        r["rt_table"] = statistics.median(tables[r["scene"]])
     rt_exact = method_rt("study_0.40", "exact", 1.0)
     out = ["## The study scenes at their shipped step (`sim/scenarios/study_*.toml`)", "",
            f"Each scene's {SIM_S:g} s run as `python -m sim run` runs it (logging, health checks; "
            f"FASTSIM 20x20, one core; the median of {N_RUNS} runs, whose range the line below the "
-           "table gives), then its integration alone and the split per simulated second "
-           "(bench/bench_scenes.py explains each column). The floor: the contact evaluations alone.",
+           "table gives), then its integration alone (the median of as many) and the split per "
+           "simulated second (bench/bench_scenes.py explains each column); the runs go round the "
+           "scenes in turn. The floor: the contact evaluations alone.",
            "",
            "| scene | dt (ms) | loaded contacts at the end | x real time, as run | x real time, bare stepping | "
            "MuJoCo (s / sim s) | suspension | geometry | creep forces | floor: contacts alone, x real time | "

@@ -417,7 +417,8 @@ def fastsim_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex):
 def fastsim_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, w):
     """:func:`fastsim_totals` in the caller's workspace ``w`` (LANE_ROWS x my floats, contents
     irrelevant, overwritten): the same numbers without an allocation per call. A workspace of
-    fewer than my columns takes the strips' march one by one (the same totals to round-off)."""
+    fewer than LANE_ROWS rows or my columns takes the strips' march one by one (the same totals
+    to round-off)."""
     return _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, 0, w)
 
 
@@ -441,8 +442,8 @@ def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march, w):
     closed form (:func:`_adhesion_lead`, :func:`_lead_sums`): on the study scenes' own contacts
     60-80 % of the elements adhere from the leading edge.
 
-    March 0 (Kalker's projection) on LANES_MIN_MY strips or more, with a workspace ``w`` of my
-    columns: the strips side by side (:func:`_lanes_totals`), from the lead all strips share on. Otherwise strip by strip,
+    March 0 (Kalker's projection) on LANES_MIN_MY strips or more, with a workspace ``w`` of
+    LANE_ROWS x my or more: the strips side by side (:func:`_lanes_totals`), from the lead all strips share on. Otherwise strip by strip,
     each from its own lead; strips y and -y
     share their half-length and element size, so they are marched together, two such pairs per
     loop (four dependency chains for the long-latency sqrt and division)."""
@@ -459,7 +460,7 @@ def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march, w):
     be = gy * gsy
     h2al = 0.5 / al if al > 0.0 else 0.0
     npair = (my + 1) // 2
-    if march == 0 and my >= LANES_MIN_MY and w.shape[1] >= my:
+    if march == 0 and my >= LANES_MIN_MY and w.shape[0] >= LANE_ROWS and w.shape[1] >= my:
         # every strip's first n0 elements adhere, n0 the outermost pair's lead: a strip's lead
         # shrinks with |dp_x/dx| = |gx + gsx y| and grows with its half-length, and the
         # outermost strips have the largest |y| and the smallest half-length
@@ -505,20 +506,20 @@ def _totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, flex, march, w):
                 txb += rxb
                 tyb += ryb
                 txy += xk * (rya + ryb)
-        w = dx * dy
+        da = dx * dy
         if odd and j == npair - 1:
-            fx += sxa * w
-            fy += sya * w
-            mz += (0.5 * sxy - yj * sxa) * w
+            fx += sxa * da
+            fy += sya * da
+            mz += (0.5 * sxy - yj * sxa) * da
         else:
-            fx += (sxa + sxb) * w
-            fy += (sya + syb) * w
-            mz += (sxy - yj * sxa + yj * sxb) * w
+            fx += (sxa + sxb) * da
+            fy += (sya + syb) * da
+            mz += (sxy - yj * sxa + yj * sxb) * da
         if two:
-            w = dxk * dy
-            fx += (txa + txb) * w
-            fy += (tya + tyb) * w
-            mz += (txy - yk * txa + yk * txb) * w
+            da = dxk * dy
+            fx += (txa + txb) * da
+            fy += (tya + tyb) * da
+            mz += (txy - yk * txa + yk * txb) * da
             j += 2
         else:
             j += 1

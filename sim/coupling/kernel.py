@@ -32,7 +32,7 @@ from wheelrail.kernels import (EPSILON_KP, F_A, F_B, F_BRANCH, F_DR, F_GAMMA, F_
                                M_FASTSIM_ELLIPTIC, M_LINEAR, exact_table_totals,
                                fastsim_totals_march, M_FASTSIM_MODIFIED, M_POLACH, M_FASTRIP,
                                polach_totals, fastrip_totals,
-                               M_NONE, NFIELD, NPOSE, P_ROLL0, P_Z0, fastsim_totals, hertz_ab,
+                               M_NONE, NFIELD, NPOSE, P_ROLL0, P_Z0, hertz_ab,
                                LANE_ROWS, fastsim_totals_ws,
                                linear_totals, lookup, penetration_cs, yaw_lead_cs)
 from wheelrail.kernels import FASTSIM_MODIFIED_CODES
@@ -381,8 +381,11 @@ def _contact(o, ud, w, s, k, slot, warm, st, pt, nhg, nhs):
                 # the method found no patch for this force within the sampled gap: Hertz +
                 # FASTSIM here (counted, sim.runner reports it)
                 ud[H_NH_FALLBACK] += 1.0
-                fx, fy, mz = fastsim_totals(a, b, fn, xi, eta, phi, ud[H_MU], ud[H_G], ud[H_NU],
-                                            int(ud[H_MX]), int(ud[H_MY]), 0, int(ud[H_FLEX]))
+                my = int(ud[H_MY])
+                ol = int(ud[H_OFF_LANES])
+                fx, fy, mz = fastsim_totals_ws(a, b, fn, xi, eta, phi, ud[H_MU], ud[H_G], ud[H_NU],
+                                               int(ud[H_MX]), my, 0, int(ud[H_FLEX]),
+                                               ud[ol:ol + LANE_ROWS * my].reshape((LANE_ROWS, my)))
         else:
             fx, fy, mz = creep_totals(ud, slot, warm, a, b, fn, xi, eta, phi)
         if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(mz)):

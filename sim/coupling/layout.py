@@ -7,8 +7,9 @@ Every parameter of the callback lives in ``userdata`` (nothing per model is comp
   spin prescribed), prescribed spin rate;
 - from ``DATA_BASE`` the blocks whose offsets the header holds (``H_OFF_*``): the contact
   table's fields and poses, Hertz at ``fn_ref`` per node, the outputs ``out[w, s, k, field]``
-  and ``hid[w, s, field]``, a scratch block for the interpolated table, the gap table (a
-  non-Hertzian contact), the exact solver's workspaces and the suspension elements' block.
+  and ``hid[w, s, field]``, a scratch block for the interpolated table, FASTSIM's workspace,
+  the memo of the log's evaluation, the gap table (a non-Hertzian contact), the exact solver's
+  workspaces and the suspension elements' block.
 
 :mod:`sim.coupling.pack` fills it; the readers below give its diagnostics.
 """

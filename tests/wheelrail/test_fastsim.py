@@ -87,11 +87,12 @@ def test_symmetries(method):
     assert abs(r.fy) < 1e-9 * abs(r.fx) and abs(r.mz) < 1e-9 * abs(r.fx) * A
 
 
-@pytest.mark.parametrize("my", [1, 2, 3, 4, 5, 6, 7, 20])
+@pytest.mark.parametrize("my", [1, 2, 3, 4, 5, 6, 7, 12, 13, 20])
 def test_totals_path_counts_every_strip_once(my):
     # the totals kernel marches strips y, -y in pairs and two pairs at a time (odd counts: a
-    # middle strip without partner, a pair without a second pair); the map path marches every
-    # strip alone: same arithmetic, other summation order
+    # middle strip without partner, a pair without a second pair), or, with Kalker's
+    # projection on 12 strips or more, every strip in its own vector lane; the map path
+    # marches every strip alone: same arithmetic, other summation order
     for bound in (0, 1):
         for flex in (0, 1, 2):
             for march in (0, 1):
@@ -226,7 +227,8 @@ def test_outermost_pair_has_the_smallest_lead():
             assert n0 == min(leads), (a, b, xi, eta, phi)
 
 
-@pytest.mark.parametrize("grid", [(20, 20), (7, 9), (1, 1), (40, 3), (3, 40), (6, 6), (5, 66), (4, 70)])
+@pytest.mark.parametrize("grid", [(20, 20), (7, 9), (1, 1), (40, 3), (3, 40), (6, 6), (5, 66), (4, 70),
+                                  (1, 12), (20, 13), (9, 65)])
 @pytest.mark.parametrize("march,bound", [(0, 0), (1, 0), (0, 1), (1, 1)])
 def test_closed_form_lead_totals_equal_the_element_march(grid, march, bound):
     # the totals (closed-form lead, then the march: side by side across strips for march 0,
@@ -239,10 +241,10 @@ def test_closed_form_lead_totals_equal_the_element_march(grid, march, bound):
         m = fk.fastsim_map_m(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, bound, 0, march, *arrs)
         assert np.max(np.abs(np.subtract(t, m))) <= 1e-12 * mu * fn
         if march == 0:
-            # a workspace too narrow for the lanes: the strips' own march, the same totals
-            s = fk.fastsim_totals_ws(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, bound, 0,
-                                     np.empty((fk.LANE_ROWS, 0)))
-            assert np.max(np.abs(np.subtract(s, m))) <= 1e-12 * mu * fn
+            # a workspace too narrow or too short for the lanes: the strips' own march
+            for w in (np.empty((fk.LANE_ROWS, 0)), np.empty((fk.LANE_ROWS - 1, my))):
+                s = fk.fastsim_totals_ws(a, b, fn, xi, eta, phi, mu, G, NU, mx, my, bound, 0, w)
+                assert np.max(np.abs(np.subtract(s, m))) <= 1e-12 * mu * fn
 
 
 @pytest.mark.parametrize("mx,my", [(20, 20), (1, 1), (7, 2), (3, 1024), (5, 1100)])
