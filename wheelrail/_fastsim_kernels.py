@@ -322,7 +322,9 @@ def _lead_sums_m(n, mom, A, gy, gsy, s, dx):
 LANE_ROWS = 11
 #: fewest strips the vectorised march takes: with fewer, LLVM's vector loop (four lanes, three
 #: interleaved, on AVX2) does not run, and the strips' scalar march is faster (1.3-1.5x at
-#: my = 8-11, 20 elements a strip; from 12 strips on the lanes are 1.2-2x faster, bench_fastsim)
+#: my = 8-11 with 20 elements a strip, on the study scenes' recorded contacts, side by side;
+#: from 12 strips on the lanes are 1.2-2x faster there, and 1.9-2.0x at 20x20 and 40x40 on
+#: bench_fastsim's contacts)
 LANES_MIN_MY = 12
 
 
