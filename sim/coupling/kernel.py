@@ -174,6 +174,14 @@ def _hidden_node(s, data, pose, y0, dy, y, z, roll, tab, i0, wgt, hwin, hnx, ncs
 
 
 @njit(cache=True, inline="always")
+def _lanes_ws(ud, my):
+    """View of FASTSIM's workspace (``H_OFF_LANES``, LANE_ROWS x my) for
+    :func:`wheelrail.kernels.fastsim_totals_ws`."""
+    o = int(ud[H_OFF_LANES])
+    return ud[o:o + LANE_ROWS * my].reshape((LANE_ROWS, my))
+
+
+@njit(cache=True, inline="always")
 def _add6(fx, fy, fz, mx, my, mz, f6):
     """Wrench sum: (F, M) + f6."""
     return fx + f6[0], fy + f6[1], fz + f6[2], mx + f6[3], my + f6[4], mz + f6[5]
@@ -201,9 +209,8 @@ def creep_totals(ud, slot, warm, a, b, fn, xi, eta, phi):
         if ud[H_MARCH] > 0.0:
             return fastsim_totals_march(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound,
                                         int(ud[H_FLEX]), 1)
-        o = int(ud[H_OFF_LANES])
         return fastsim_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, bound, int(ud[H_FLEX]),
-                                 ud[o:o + LANE_ROWS * my].reshape((LANE_ROWS, my)))
+                                 _lanes_ws(ud, my))
     if method == M_EXACT:
         if warm and ud[H_XWARM] > 0.0 and ud[H_OFF_XWS] > 0.0:
             pn_, px_, py_, DX_, DF_, Mt_, st_, W_ = _xws(ud, slot, mx, my)
@@ -382,10 +389,9 @@ def _contact(o, ud, w, s, k, slot, warm, st, pt, nhg, nhs):
                 # FASTSIM here (counted, sim.runner reports it)
                 ud[H_NH_FALLBACK] += 1.0
                 my = int(ud[H_MY])
-                ol = int(ud[H_OFF_LANES])
                 fx, fy, mz = fastsim_totals_ws(a, b, fn, xi, eta, phi, ud[H_MU], ud[H_G], ud[H_NU],
                                                int(ud[H_MX]), my, 0, int(ud[H_FLEX]),
-                                               ud[ol:ol + LANE_ROWS * my].reshape((LANE_ROWS, my)))
+                                               _lanes_ws(ud, my))
         else:
             fx, fy, mz = creep_totals(ud, slot, warm, a, b, fn, xi, eta, phi)
         if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(mz)):
