@@ -59,8 +59,10 @@ def prepare(scn: Scenario, *, y0: float | None = None, speed: float | None = Non
     """Model, data and initial state of a scenario (callback not yet installed)."""
     tab = scn.table()
     gtab = scn.gap_table(tab)
+    # no visual geoms: the runs log their own shapes, and MuJoCo need not place the geoms
     model, info = builder.build(scn.vehicle_params(), options=scn.options, nuserdata=coupling.userdata_size(
-        tab.n, gtab, method=scn.method, grid=scn.grid, nu=scn.vehicle_params()["contact"]["nu"]))
+        tab.n, gtab, method=scn.method, grid=scn.grid, nu=scn.vehicle_params()["contact"]["nu"]),
+        visual=False)
     data = mujoco.MjData(model)
     V = scn.speed if speed is None else speed
     data.userdata[:] = coupling.pack(model, info, tab, speed=V, method=scn.method, mu=scn.mu,

@@ -26,10 +26,11 @@ TOR-0158(3107-18)-1, 1968), ``u' = x' - |x'| u / u_b``: its loop approaches the 
 exponentially over the length ``u_b``, the exponential form Fancher et al. (SAE 800905, 1980)
 gave for leaf springs.
 
-The states live in ``mjData.act`` (one actuator of user dynamics and zero gain per element), so
-MuJoCo's integrator integrates them with the positions: the passive callback writes their rates
-into ``userdata`` and the act-dynamics callback returns them. Both are functions of the current
-state only: RK4's four evaluations per step see consistent values (no side effects).
+The states live in ``mjData.act`` (the components of one actuator of user dynamics and zero
+gain), so MuJoCo's integrator integrates them with the positions: the passive callback writes
+their rates into ``userdata`` and the act-dynamics callback copies them into ``act_dot``. Both
+are functions of the current state only: RK4's four evaluations per step see consistent values
+(no side effects).
 """
 from __future__ import annotations
 
@@ -142,7 +143,7 @@ def kernel(qpos, qvel, qfrc, act, ud, off):
     """Add every suspension point's forces to ``qfrc``; rates of the states into ``ud``.
 
     ``off``: start of the suspension block in ``ud``. Rates go to ``ud[rate + i]`` for the
-    actuator ``i`` holding the state (read back by the act-dynamics callback); per-point outputs
+    state ``act[i]`` (read back by the act-dynamics callback); per-point outputs
     (:data:`OUT_FIELDS`) to the block's output area. Relative displacement and rate in the
     carbody (half's) axes: ``d = Rh^T (Pw - Pc)``, ``d' = Rh^T (vw - vc) - wh x d``.
     """
@@ -274,9 +275,10 @@ def block(model, info, off: int) -> np.ndarray:
     if n > MAX_POINTS or model.na > 3 * n:
         raise ValueError(f"{n} suspension points with {model.na} states exceed the block's room "
                          f"({MAX_POINTS} points, 3 states each)")
-    if model.na and not np.array_equal(model.actuator_actadr, np.arange(model.na)):
-        raise ValueError("the friction states must be actuators 0..na-1 with one state each "
-                         f"(actuator_actadr = {model.actuator_actadr.tolist()})")
+    if model.na and not (model.nu == 1 and model.actuator_actadr[0] == 0
+                         and model.actuator_actnum[0] == model.na):
+        raise ValueError(f"the {model.na} friction states must be the act of one actuator "
+                         f"(nu = {model.nu}, actuator_actnum = {model.actuator_actnum.tolist()})")
     b = np.zeros(block_size(info, model.na))
     if n == 0:
         return b

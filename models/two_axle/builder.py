@@ -181,11 +181,21 @@ def _visual(body, group: int = 1, **kw):
 
 
 def build_spec(params: dict | None = None, options: Options | None = None, *,
-               nuserdata: int = 0) -> tuple[mujoco.MjSpec, Info]:
+               nuserdata: int = 0, visual: bool = True) -> tuple[mujoco.MjSpec, Info]:
     """Build the MjSpec for ``options`` from ``params`` (default file).
 
     ``nuserdata`` reserves ``mjData.userdata`` for the coupling's parameters (sim.coupling).
+    ``visual=False`` leaves out the geoms: they are all visual (no collision, and every body's
+    inertia is explicit), so the dynamics are the same and MuJoCo has no geom poses to compute.
     """
+    spec, info = _build_spec(params, options, nuserdata)
+    if not visual:
+        for g in list(spec.geoms):
+            spec.delete(g)
+    return spec, info
+
+
+def _build_spec(params, options, nuserdata):
     p = params or load_params()
     check_params(p)
     o = options or Options()
@@ -382,8 +392,9 @@ FRICTION_MODELS = {"jenkins": 0, "dahl": 1}     # sim.suspension's element kinds
 def _element_suspension(spec, p, o, info, halves, xs):
     """The element build: one suspension point per spring eye between the axle box (the
     wheelset's non-rotating body, carrying the leaf spring) and the carbody, described in
-    ``info.points`` for :mod:`sim.suspension`; one zero-gain actuator of user dynamics per
-    friction element holds its state in ``mjData.act``."""
+    ``info.points`` for :mod:`sim.suspension`; the friction elements' states are the
+    components of ``mjData.act`` of one zero-gain actuator of user dynamics (``actdim`` = their
+    count), in the order ``info.points[i]["acts"]`` gives."""
     r0 = p["track"]["r0"]
     ls, hg, ag, cb = p["leaf_spring"], p["hanger"], p["axle_guard"], p["carbody"]
     yb = p["axlebox"]["lateral_semi_spacing"]
@@ -401,12 +412,7 @@ def _element_suspension(spec, p, o, info, halves, xs):
     n_act = [0]
 
     def state(name):
-        """A friction element's state: actuator of user dynamics, no force (its index)."""
-        a = spec.add_actuator(name=name, trntype=mujoco.mjtTrn.mjTRN_JOINT, target="carbody")
-        a.dyntype = mujoco.mjtDyn.mjDYN_USER
-        a.gainprm[0] = 0.0
-        a.biasprm[:] = 0.0
-        a.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        """A friction element's state: the next component of the states' actuator (its index)."""
         n_act[0] += 1
         return n_act[0] - 1
 
@@ -440,13 +446,23 @@ def _element_suspension(spec, p, o, info, halves, xs):
         for _, sy in SIDES:
             _visual(wb, type=mujoco.mjtGeom.mjGEOM_BOX, size=[e, 0.05, 0.03],
                     pos=[0, sy * yb, h_eye - 0.05], rgba=[0.3, 0.6, 0.3, 1])
+    if n_act[0]:
+        # one zero-gain actuator of user dynamics holds every state: MuJoCo's actuation stage
+        # and the act-dynamics callback then run once per evaluation, not once per element
+        a = spec.add_actuator(name="friction_states", trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                              target="carbody")
+        a.dyntype = mujoco.mjtDyn.mjDYN_USER
+        a.actdim = n_act[0]
+        a.gainprm[0] = 0.0
+        a.biasprm[:] = 0.0
+        a.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
     info.link_load = w0
     info.spring_load = 2 * w0
 
 
 def build(params: dict | None = None, options: Options | None = None, *,
-          nuserdata: int = 0) -> tuple[mujoco.MjModel, Info]:
-    spec, info = build_spec(params, options, nuserdata=nuserdata)
+          nuserdata: int = 0, visual: bool = True) -> tuple[mujoco.MjModel, Info]:
+    spec, info = build_spec(params, options, nuserdata=nuserdata, visual=visual)
     return spec.compile(), info
 
 

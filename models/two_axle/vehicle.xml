@@ -58,29 +58,6 @@
   </worldbody>
 
   <actuator>
-    <general name="hanger0_left_front_lat" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger0_left_front_lon" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="spring0_left_front" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger0_left_rear_lat" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger0_left_rear_lon" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="spring0_left_rear" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger0_right_front_lat" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger0_right_front_lon" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="spring0_right_front" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger0_right_rear_lat" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger0_right_rear_lon" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="spring0_right_rear" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger1_left_front_lat" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger1_left_front_lon" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="spring1_left_front" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger1_left_rear_lat" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger1_left_rear_lon" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="spring1_left_rear" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger1_right_front_lat" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger1_right_front_lon" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="spring1_right_front" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger1_right_rear_lat" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="hanger1_right_rear_lon" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
-    <general name="spring1_right_rear" joint="carbody" ctrllimited="false" dyntype="user" gainprm="0"/>
+    <general name="friction_states" joint="carbody" ctrllimited="false" dyntype="user" actdim="24" gainprm="0"/>
   </actuator>
 </mujoco>

@@ -114,7 +114,7 @@ from .pack import hertz_reference, pack, pack_suspension_only  # noqa: E402,F401
 
 #: names of :mod:`sim.coupling.callback` this package gives on first access
 _CALLBACK_NAMES = ("_passive_cb", "_act_dyn_cb", "_KNOWN_OFFSETS", "OFF_QPOS", "OFF_QVEL",
-                   "OFF_QFRC", "OFF_UD", "OFF_ACT", "WARNINGS")
+                   "OFF_QFRC", "OFF_UD", "OFF_ACT", "OFF_ACT_DOT", "WARNINGS")
 
 
 def load_callback():

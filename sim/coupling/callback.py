@@ -1,7 +1,7 @@
 """The numba ``@cfunc`` callbacks MuJoCo calls, and their installation (:func:`installed`).
 
-The only compiled-in constants are the byte offsets of five pointers inside ``mjData``
-(qpos, qvel, qfrc_passive, userdata, act); they are fixed for a MuJoCo version, checked at
+The only compiled-in constants are the byte offsets of six pointers inside ``mjData``
+(qpos, qvel, qfrc_passive, userdata, act, act_dot); they are fixed for a MuJoCo version, checked at
 import against :data:`_KNOWN_OFFSETS` by reading exactly those words of a fresh mjData, and
 found by matching known array addresses when the check fails. Importing this module compiles
 (or loads from numba's cache) the two cfuncs; :mod:`sim.coupling` imports it on first use.
@@ -20,9 +20,9 @@ from .. import suspension as _susp
 from .kernel import kernel, memo_take
 from .layout import H_LEN, H_MAGIC, H_NA, H_NQ, H_NV, H_NWS, H_OFF_SUSP, HEADER, MAGIC
 
-#: byte offsets of (qpos, qvel, qfrc_passive, userdata, act) pointers in mjData, MuJoCo 4.0.1.
-_KNOWN_OFFSETS = {"4.0.1": (160688, 160696, 161360, 160808, 160704)}
-_FIELDS = ("qpos", "qvel", "qfrc_passive", "userdata", "act")
+#: byte offsets of (qpos, qvel, qfrc_passive, userdata, act, act_dot) pointers in mjData, MuJoCo 4.0.1.
+_KNOWN_OFFSETS = {"4.0.1": (160688, 160696, 161360, 160808, 160704, 160800)}
+_FIELDS = ("qpos", "qvel", "qfrc_passive", "userdata", "act", "act_dot")
 
 
 def _probe_offsets() -> tuple[int, ...]:
@@ -52,7 +52,7 @@ def _probe_offsets() -> tuple[int, ...]:
     if qv - 8 not in both["qpos"]:
         raise RuntimeError("mjData.qpos is not the field before qvel; MuJoCo layout changed")
     out = []
-    for k in ("qfrc_passive", "userdata", "act"):
+    for k in _FIELDS[2:]:
         if len(both[k]) != 1:
             raise RuntimeError(f"cannot locate mjData.{k} uniquely: {both[k]}")
         out.append(both[k].pop())
@@ -78,7 +78,8 @@ if _KNOWN_OFFSETS.get(mujoco.__version__) != _OFFS:
     raise RuntimeError(
         f"mjData pointer offsets {_OFFS} for MuJoCo {mujoco.__version__} differ from the compiled-in "
         f"ones {_KNOWN_OFFSETS}; add this version to sim.coupling.callback._KNOWN_OFFSETS")
-OFF_QPOS, OFF_QVEL, OFF_QFRC, OFF_UD, OFF_ACT = _KNOWN_OFFSETS["4.0.1"]
+OFF_QPOS, OFF_QVEL, OFF_QFRC, OFF_UD, OFF_ACT, OFF_ACT_DOT = _KNOWN_OFFSETS["4.0.1"]
+_NWORDS = max(_KNOWN_OFFSETS["4.0.1"]) // 8 + 1      # the words of mjData the callbacks read
 
 
 @intrinsic
@@ -93,7 +94,7 @@ def _f64_ptr(typingctx, addr):
 
 @cfunc(types.void(types.voidptr, types.voidptr), cache=True)
 def _passive_cb(m, d):
-    words = carray(d, (OFF_QFRC // 8 + 1,), dtype=np.int64)
+    words = carray(d, (_NWORDS,), dtype=np.int64)
     udp = _f64_ptr(words[OFF_UD // 8])
     head = carray(udp, (HEADER,))
     if head[H_MAGIC] != MAGIC:
@@ -115,14 +116,25 @@ def _passive_cb(m, d):
 
 @cfunc(types.float64(types.voidptr, types.voidptr, types.int32), cache=True)
 def _act_dyn_cb(m, d, i):
-    """The rate of friction-element state ``i`` the passive callback wrote (sim.suspension)."""
-    words = carray(d, (OFF_QFRC // 8 + 1,), dtype=np.int64)
+    """The rates of the friction-element states the passive callback wrote (sim.suspension).
+
+    One actuator holds every state: with one state MuJoCo takes the returned rate, with more it
+    calls once and the callback writes ``act_dot`` itself (MuJoCo's user dynamics, actnum > 1).
+    """
+    words = carray(d, (_NWORDS,), dtype=np.int64)
     udp = _f64_ptr(words[OFF_UD // 8])
     head = carray(udp, (HEADER,))
     if head[H_MAGIC] != MAGIC or head[H_OFF_SUSP] <= 0.0:
         return 0.0
     ud = carray(udp, (int(head[H_LEN]),))
-    return ud[int(ud[int(ud[H_OFF_SUSP]) + _susp.S_RATE]) + i]
+    na = int(ud[H_NA])
+    r0 = int(ud[int(ud[H_OFF_SUSP]) + _susp.S_RATE])
+    if na == 1:
+        return ud[r0]
+    act_dot = carray(_f64_ptr(words[OFF_ACT_DOT // 8]), (na,))
+    for k in range(na):
+        act_dot[k] = ud[r0 + k]
+    return 0.0
 
 
 _INSTALLED = False

@@ -64,6 +64,17 @@ def test_model_only_what_the_scene_needs(opts, nv):
     assert np.all(m.geom_contype == 0) and np.all(m.geom_conaffinity == 0)
     assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
     assert m.body_subtreemass[0] == pytest.approx(info.total_mass, rel=1e-12)
+    # the runs' build without the visual geoms has the same bodies, inertias and motion
+    mv, _ = b.build(options=opts, visual=False)
+    assert mv.ngeom == 0 < m.ngeom
+    for f in ("body_mass", "body_inertia", "body_ipos", "body_iquat", "dof_armature", "dof_damping"):
+        assert np.array_equal(getattr(mv, f), getattr(m, f)), f
+    d, dv = mujoco.MjData(m), mujoco.MjData(mv)
+    for x in (d, dv):
+        x.qvel[:] = 0.01 * np.arange(m.nv)
+    mujoco.mj_step(m, d, nstep=20)
+    mujoco.mj_step(mv, dv, nstep=20)
+    assert np.array_equal(d.qpos, dv.qpos) and np.array_equal(d.qvel, dv.qvel)
 
 
 def test_bad_option_names_value_and_range():
@@ -79,13 +90,14 @@ def test_bad_option_names_value_and_range():
 
 def test_default_build_has_force_elements_only():
     # no link bodies, no loop constraints, no MuJoCo dry friction: the suspension is the
-    # callback's force elements, whose friction states are zero-gain actuators of user dynamics
+    # callback's force elements, whose friction states are the act of one zero-gain actuator of
+    # user dynamics
     m, info = b.build()
     assert m.neq == 0
     assert not any(m.body(i).name.startswith(("link", "spring")) for i in range(m.nbody))
     assert np.all(m.dof_frictionloss == 0.0)
     assert len(info.points) == 8
-    assert m.na == m.nu == 24
+    assert m.nu == 1 and m.na == 24 and m.actuator_actnum[0] == 24
     assert np.all(m.actuator_dyntype == mujoco.mjtDyn.mjDYN_USER)
     assert np.all(m.actuator_gainprm == 0.0) and np.all(m.actuator_biasprm == 0.0)
     acts = sorted(a for pt in info.points for a in pt["acts"])
