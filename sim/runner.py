@@ -35,7 +35,7 @@ import mujoco
 import numpy as np
 
 from models.two_axle import builder
-from . import analysis, coupling, own_profiles, series
+from . import analysis, coupling, own_profiles, series, stepping
 from .scenario import Scenario
 
 CONTACT_FIELDS = series.CONTACT_FIELDS
@@ -143,14 +143,21 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
     complete = 0
     ud = d.userdata
     badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+    log_args = (d.qpos, d.qvel, act, d.xpos, d.xquat, ud, ws_qadr, car_qadr, vx_adr,
+                float(sim.scenario.mu), vmax, 10.0 * w_static, buf.scalars, buf.contact, buf.mu,
+                buf.contact_pos, buf.hidden, buf.body_pos, buf.body_quat, lifted_w)
+    adr = stepping.addresses(m, d) if stepping.available() else None
+    done = np.zeros(1, dtype=np.int64)     # samples the compiled loop has logged
     try:
         while True:
             # log the current state (the kernels are re-run at this state for the contact outputs)
-            nout, health = series.log_sample(
-                i, d.time - t_start, V * d.time, d.qpos, d.qvel, act, d.xpos, d.xquat, d.userdata,
-                ws_qadr, car_qadr, vx_adr, float(sim.scenario.mu), vmax, 10.0 * w_static,
-                buf.scalars, buf.contact, buf.mu, buf.contact_pos, buf.hidden, buf.body_pos,
-                buf.body_quat, lifted_w)
+            if adr is not None and lift_count == 0 and badqacc.number == 0:
+                # the compiled loop logs and steps on while the samples are quiet, and returns
+                # the first one that is not (or the chunk's last): the same samples and steps
+                i, nout, health, _ = stepping.advance(adr, done, every, single_steps, i, nlog,
+                                                      CHUNK, t_start, V, *log_args)
+            else:
+                nout, health = series.log_sample(i, d.time - t_start, V * d.time, *log_args)
             bar(d.time - t_start)
             complete = i + 1             # row i fully logged
             # status checks; a sample with nothing flagged (the usual case) skips them: each
@@ -203,6 +210,7 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
                 mujoco.mj_step(m, d, nstep=every)
             i += 1
     except KeyboardInterrupt:              # Ctrl-C: keep the rows logged so far
+        complete = max(complete, int(done[0]))
         status, why = "interrupted", (f"interrupted by the user (Ctrl-C) at t = {d.time - t_start:.4f} s "
                                       f"of {duration:g} s; the outputs hold the run until then")
     ser = buf.as_dict(max(complete, 1))
@@ -210,6 +218,10 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
         sys.stderr.write(f"\n{sim.scenario.name}: {status}: {why}\n")
     return ser, status, why
 
+
+#: Samples the compiled loop logs before it hands back to Python (progress, Ctrl-C): 0.1 s
+#: simulated at the default log interval.
+CHUNK = 20
 
 #: Prefix of the reason of a run stopped by a numerical blow-up.
 NUMERICAL = "numerical: try a smaller dt"
@@ -411,6 +423,7 @@ def run(scn: Scenario, out_dir: str | pathlib.Path | None = None, *, progress: b
     sim = prepare(scn)
     coupling.load_callback()       # its compilation (or cache load) stays out of wall_s
     series.warm_up()
+    stepping.warm_up()
     t0 = time.perf_counter()
     with coupling.installed():
         ser, status, why = simulate(sim, scn.duration_s, progress=progress, record=record)

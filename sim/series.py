@@ -165,10 +165,16 @@ def log_sample(i, t, Vt, qpos, qvel, act, xpos, xquat, ud, ws_qadr, car_qadr, vx
     return n_out, health
 
 
-def warm_up() -> None:
-    """Compile (or load from numba's cache) :func:`log_sample` outside a run's timing."""
+def dummy_log_args() -> tuple:
+    """Arguments of :func:`log_sample` after ``(i, t, Vt)`` for a one-sample log of nothing (a
+    header without wheelsets): what the warm-ups compile with."""
     ud = np.zeros(coupling.HEADER + 8 * coupling.NOUT * coupling.MAX_WS)
     buf = Series(1, 1, False)
-    log_sample(0, 0.0, 0.0, np.zeros(7), np.zeros(6), np.zeros(1), np.zeros((2, 3)), np.zeros((2, 4)),
-               ud, np.zeros(0, dtype=np.int64), -1, 0, 0.0, 1.0, 1.0, buf.scalars, buf.contact, buf.mu,
-               buf.contact_pos, buf.hidden, buf.body_pos, buf.body_quat, np.zeros(0, dtype=np.bool_))
+    return (np.zeros(7), np.zeros(6), np.zeros(1), np.zeros((2, 3)), np.zeros((2, 4)), ud,
+            np.zeros(0, dtype=np.int64), -1, 0, 0.0, 1.0, 1.0, buf.scalars, buf.contact, buf.mu,
+            buf.contact_pos, buf.hidden, buf.body_pos, buf.body_quat, np.zeros(0, dtype=np.bool_))
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) :func:`log_sample` outside a run's timing."""
+    log_sample(0, 0.0, 0.0, *dummy_log_args())

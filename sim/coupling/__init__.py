@@ -64,8 +64,7 @@ def _cache_dir(source: pathlib.Path) -> pathlib.Path | None:
 
 def _invalidate_stale_cache() -> None:
     """Drop the numba cache of this package, and of the kernels that call it or the suspension
-    elements (sim.series, sim.element_loop),
-    when a kernel they call has changed.
+    elements (sim.series, sim.stepping, sim.element_loop), when a kernel they call has changed.
 
     numba's cache key is the caller's own source file: a cached kernel keeps the machine code
     of the callees it was compiled with (table lookup, Hertz, Kalker, FASTSIM, exact). The
@@ -76,7 +75,7 @@ def _invalidate_stale_cache() -> None:
     here = pathlib.Path(__file__).resolve().parent
     root = pathlib.Path(wheelrail.__file__).resolve().parent
     files = sorted(here.glob("*.py")) + [here.parent / "suspension.py", here.parent / "series.py",
-                                         here.parent / "element_loop.py",
+                                         here.parent / "stepping.py", here.parent / "element_loop.py",
                                          here.parent / "_rotation.py"] + sorted(
         [*root.glob("_*_kernels.py"), root / "kernels.py", *root.glob("exact/_*.py"),
          *root.glob("exact/influence.py"), *root.glob("exact_table/_*.py"),
@@ -87,6 +86,7 @@ def _invalidate_stale_cache() -> None:
         h.update(f.read_bytes())
     caches = [(_cache_dir(here / "kernel.py"), "*.nb[ic]"),
               (_cache_dir(here.parent / "series.py"), "series.*.nb[ic]"),
+              (_cache_dir(here.parent / "stepping.py"), "stepping.*.nb[ic]"),
               (_cache_dir(here.parent / "element_loop.py"), "element_loop.*.nb[ic]")]
     if any(c is None for c, _ in caches):
         return

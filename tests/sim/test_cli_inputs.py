@@ -79,17 +79,37 @@ def test_meta_name_must_be_a_plain_file_name(tmp_path, name):
         scenario.load(_scenario(tmp_path, name=name))
 
 
-def test_interrupted_run_writes_what_it_has(tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("loop", ["compiled", "python"])
+def test_interrupted_run_writes_what_it_has(tmp_path, monkeypatch, capsys, loop):
+    # Ctrl-C arrives as a KeyboardInterrupt: in the compiled loop (sim.stepping) it is raised when
+    # the loop hands back to Python, after the second chunk of runner.CHUNK samples; in the Python
+    # loop (where the compiled one is not available) at the 40th step. Either way the 40 rows
+    # logged so far are kept.
     import mujoco
-    real = mujoco.mj_step
+    from sim import runner, stepping
     calls = {"n": 0}
+    if loop == "compiled":
+        assert stepping.available()
+        real = stepping.advance
 
-    def step(*a, **k):
-        calls["n"] += 1
-        if calls["n"] == 40:
-            raise KeyboardInterrupt
-        return real(*a, **k)
-    monkeypatch.setattr(mujoco, "mj_step", step)
+        def advance(*a):
+            out = real(*a)
+            calls["n"] += 1
+            if calls["n"] == 40 // runner.CHUNK:
+                raise KeyboardInterrupt
+            return out
+        monkeypatch.setattr(stepping, "advance", advance)
+        monkeypatch.setattr(stepping, "warm_up", lambda: None)     # not a call of the run's
+    else:
+        real = mujoco.mj_step
+
+        def step(*a, **k):
+            calls["n"] += 1
+            if calls["n"] == 40:
+                raise KeyboardInterrupt
+            return real(*a, **k)
+        monkeypatch.setattr(mujoco, "mj_step", step)
+        monkeypatch.setattr(stepping, "available", lambda: False)
     out = tmp_path / "run"
     code = cli.main(["run", str(KLINGEL), "--quiet", "--out", str(out), "--duration", "2"])
     assert code == cli.EXIT_INTERRUPTED == 130

@@ -256,3 +256,35 @@ def test_no_memo_where_mujoco_adds_passive_forces_of_its_own():
     assert runner.prepare(scn).data.userdata[coupling.H_OFF_MEMO] > 0
     flex = runner.prepare(scn.replace(carbody="flexible").validate())
     assert flex.data.userdata[coupling.H_OFF_MEMO] == 0
+
+
+@pytest.mark.parametrize("case", ["quiet", "lifting", "derailing"])
+def test_the_compiled_loop_logs_what_the_python_loop_logs(monkeypatch, case):
+    # sim.stepping.advance steps and logs while the samples are quiet and hands back the first
+    # one that is not: the series, the status and its reason must be those of the Python loop,
+    # bit for bit, for a quiet run, a lifting wheel (its samples go to the Python loop) and a
+    # derailment (the status found at the same sample)
+    from sim import coupling, runner, stepping
+    assert stepping.available()
+    scn = scenario.load(SCN).replace(duration_s=0.4).validate()
+    if case == "lifting":
+        scn = scn.replace(log_dt_s=0.001, timestep=1e-3).validate()
+    if case == "derailing":
+        scn = scn.replace(speed_kmh=200.0, duration_s=3.0).validate()
+    res = []
+    for compiled in (True, False):
+        if not compiled:
+            monkeypatch.setattr(stepping, "available", lambda: False)
+        sim = runner.prepare(scn)
+        if case == "lifting":
+            sim.data.qvel[sim.ws_dadr[0] + 3] = 0.3
+        with coupling.installed():
+            res.append(runner.simulate(sim, scn.duration_s, record=True))
+    (a, st_a, why_a), (b, st_b, why_b) = res
+    assert (st_a, why_a) == (st_b, why_b)
+    assert st_a == {"quiet": "ok", "lifting": "ok", "derailing": "derailed"}[case]
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(np.asarray(a[k]), np.asarray(b[k]), equal_nan=True), k
+    if case == "lifting":
+        assert np.min(np.nansum(a["fn"][:, 0], axis=2)[:, 0]) == 0.0     # the wheel did lift
