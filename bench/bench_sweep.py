@@ -308,8 +308,8 @@ def _reading(rows, med, n: int) -> list[str]:
     loop, ro1, ro2, d1, d2 = (med[names[i]] for i in (0, 2, 3, 4, 6))
     par_threads, par_workers = ro1[0] / ro2[0], d1[0] / d2[0]
     lines = [f"Per CPU-second, rollout runs {loop[1] / ro1[1]:.2f}× as many points as the plain "
-             "loop: the loop's logging and checks (one compiled call per logged sample) and its "
-             "summary are all it saves; stepping (MuJoCo and the callback) is the rest. Dask "
+             "loop: the loop's logging and checks (compiled with the steps, sim.stepping) and "
+             "its summary are all it saves; stepping (MuJoCo and the callback) is the rest. Dask "
              f"costs {(d1[1] - loop[1]) / n:.2f} CPU-s and {(d1[0] - loop[0]) / n:.2f} s of wall "
              f"time per run more than the loop on 1 worker, i.e. {(d1[1] / loop[1] - 1) * 100:.0f} % "
              "at runs this short (the worker loads and validates the scenario and writes the "

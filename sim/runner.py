@@ -19,6 +19,11 @@ one time step at a time so it stops right after the failing step); ``"interrupte
 user stops it (Ctrl-C, KeyboardInterrupt). A run that stops early keeps everything logged until
 then and says why. Every output file is written under a temporary name and renamed when
 complete, so a file under its final name is never partial.
+
+The steps and the logged samples between status checks run in compiled code
+(:func:`sim.stepping.advance`, ``mj_step`` called through MuJoCo's library), which hands a
+sample back to the checks here as soon as anything is flagged; where that is not available
+(another MuJoCo version, its library not found) the same loop runs in Python, sample by sample.
 """
 from __future__ import annotations
 
