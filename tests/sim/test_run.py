@@ -258,12 +258,14 @@ def test_no_memo_where_mujoco_adds_passive_forces_of_its_own():
     assert flex.data.userdata[coupling.H_OFF_MEMO] == 0
 
 
-@pytest.mark.parametrize("case", ["quiet", "lifting", "derailing"])
+@pytest.mark.parametrize("case", ["quiet", "lifting", "derailing", "blow-up", "bad-acceleration"])
 def test_the_compiled_loop_logs_what_the_python_loop_logs(monkeypatch, case):
     # sim.stepping.advance steps and logs while the samples are quiet and hands back the first
     # one that is not: the series, the status and its reason must be those of the Python loop,
-    # bit for bit, for a quiet run, a lifting wheel (its samples go to the Python loop) and a
-    # derailment (the status found at the same sample)
+    # bit for bit, for a quiet run, a lifting wheel (its samples go to the Python loop), a
+    # derailment, a numerical blow-up (RK4 5 ms, as above) and MuJoCo's bad-acceleration warning
+    # (a force of 1e16 N on the carbody: MuJoCo warns and resets), the status found at the same
+    # sample
     from sim import coupling, runner, stepping
     assert stepping.available()
     scn = scenario.load(SCN).replace(duration_s=0.4).validate()
@@ -271,6 +273,8 @@ def test_the_compiled_loop_logs_what_the_python_loop_logs(monkeypatch, case):
         scn = scn.replace(log_dt_s=0.001, timestep=1e-3).validate()
     if case == "derailing":
         scn = scn.replace(speed_kmh=200.0, duration_s=3.0).validate()
+    if case == "blow-up":
+        scn = scn.replace(timestep=5e-3, duration_s=0.3).validate(dt_study=True)
     res = []
     for compiled in (True, False):
         if not compiled:
@@ -278,13 +282,18 @@ def test_the_compiled_loop_logs_what_the_python_loop_logs(monkeypatch, case):
         sim = runner.prepare(scn)
         if case == "lifting":
             sim.data.qvel[sim.ws_dadr[0] + 3] = 0.3
+        if case == "bad-acceleration":
+            sim.data.qfrc_applied[sim.car_dadr + 1] = 1e16
         with coupling.installed():
             res.append(runner.simulate(sim, scn.duration_s, record=True))
     (a, st_a, why_a), (b, st_b, why_b) = res
     assert (st_a, why_a) == (st_b, why_b)
-    assert st_a == {"quiet": "ok", "lifting": "ok", "derailing": "derailed"}[case]
+    assert st_a == {"quiet": "ok", "lifting": "ok", "derailing": "derailed", "blow-up": "diverged",
+                    "bad-acceleration": "diverged"}[case]
     assert a.keys() == b.keys()
     for k in a:
         assert np.array_equal(np.asarray(a[k]), np.asarray(b[k]), equal_nan=True), k
     if case == "lifting":
         assert np.min(np.nansum(a["fn"][:, 0], axis=2)[:, 0]) == 0.0     # the wheel did lift
+    if case == "bad-acceleration":
+        assert "mjWARN_BADQACC" in why_a
