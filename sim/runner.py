@@ -151,7 +151,10 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
     log_args = (d.qpos, d.qvel, act, d.xpos, d.xquat, ud, ws_qadr, car_qadr, vx_adr,
                 float(sim.scenario.mu), vmax, 10.0 * w_static, buf.scalars, buf.contact, buf.mu,
                 buf.contact_pos, buf.hidden, buf.body_pos, buf.body_quat, lifted_w)
-    adr = stepping.addresses(m, d) if stepping.available() else None
+    passive = coupling.load_callback()._passive_cb.address
+    adr = (stepping.addresses(m, d) if stepping.available() and stepping.same_library(passive)
+           else None)
+    n_chunk = stepping.chunk(every, single_steps, CHUNK)
     done = np.zeros(1, dtype=np.int64)     # samples the compiled loop has logged
     try:
         while True:
@@ -160,7 +163,7 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
                 # the compiled loop logs and steps on while the samples are quiet, and returns
                 # the first one that is not (or the chunk's last): the same samples and steps
                 i, nout, health, _ = stepping.advance(adr, done, every, single_steps, i, nlog,
-                                                      CHUNK, t_start, V, *log_args)
+                                                      n_chunk, t_start, V, *log_args)
             else:
                 nout, health = series.log_sample(i, d.time - t_start, V * d.time, *log_args)
             bar(d.time - t_start)
@@ -224,8 +227,9 @@ def simulate(sim: Sim, duration: float, *, log_dt: float | None = None, progress
     return ser, status, why
 
 
-#: Samples the compiled loop logs before it hands back to Python (progress, Ctrl-C): 0.1 s
-#: simulated at the default log interval.
+#: Samples the compiled loop logs at most before it hands back to Python (progress, Ctrl-C):
+#: 0.1 s simulated at the default log interval (fewer where they span more than
+#: sim.stepping.STEP_BUDGET steps).
 CHUNK = 20
 
 #: Prefix of the reason of a run stopped by a numerical blow-up.

@@ -10,8 +10,15 @@ same installed callbacks, the same arithmetic as ``mujoco.mj_step``.
 
 Two words of ``mjData`` are read by offset: ``time`` and the bad-acceleration warning's count.
 They are fixed for a MuJoCo version, checked against a fresh ``mjData`` on first use
-(:func:`available`); where they do not match, or the library is not found, the runner keeps
-its Python loop.
+(:func:`available`); where they do not match, where the library is not found, or where its
+installed passive callback is not the coupling's (:func:`same_library`: a second copy of the
+library would step without the wheel-rail forces), the runner keeps its Python loop.
+
+The loop releases the GIL (other threads, e.g. a Dask worker's event loop, run meanwhile; MuJoCo's
+Python warning handler takes it back) and hands back at least every :data:`STEP_BUDGET` steps,
+so that Ctrl-C is as prompt as in the Python loop. One difference remains: a MuJoCo error
+(``mju_error``, which these models, without contacts and with fixed memory, do not raise) ends
+the process with MuJoCo's message instead of raising ``mujoco.FatalError``.
 """
 from __future__ import annotations
 
@@ -30,6 +37,8 @@ from .series import dummy_log_args, log_sample
 
 #: byte offsets in mjData of ``time`` and of ``warning[mjWARN_BADQACC].number`` (MuJoCo 4.0.1)
 _KNOWN_OFFSETS = {"4.0.1": (160648, 160308)}
+#: steps after which the compiled loop hands back at its next sample (:func:`chunk`)
+STEP_BUDGET = 200
 
 
 @intrinsic
@@ -69,12 +78,31 @@ def _load_i32(typingctx, addr):
 
 
 @functools.cache
+def _library():
+    """MuJoCo's shared library beside the bindings, through ctypes (None: not found)."""
+    path = os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}")
+    return ctypes.CDLL(path) if os.path.exists(path) else None
+
+
 def _library_step() -> int:
     """Address of ``mj_step`` in the MuJoCo library the bindings loaded (0: not found)."""
-    path = os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}")
-    if not os.path.exists(path):
-        return 0
-    return int(ctypes.cast(ctypes.CDLL(path).mj_step, ctypes.c_void_p).value or 0)
+    lib = _library()
+    return 0 if lib is None else int(ctypes.cast(lib.mj_step, ctypes.c_void_p).value or 0)
+
+
+def same_library(passive_cb: int) -> bool:
+    """Whether the library's installed passive callback is ``passive_cb`` (an address): the
+    library this module calls is then the one the bindings installed the coupling in."""
+    lib = _library()
+    return lib is not None and passive_cb != 0 and \
+        ctypes.c_void_p.in_dll(lib, "mjcb_passive").value == passive_cb
+
+
+def chunk(every: int, single_steps: bool, n_max: int) -> int:
+    """Samples per call of :func:`advance`: at most ``n_max``, and as many as fit in
+    :data:`STEP_BUDGET` steps (at least one); one for the single steps of method "exact", whose
+    steps are costly."""
+    return 1 if single_steps else max(1, min(n_max, STEP_BUDGET // max(every, 1)))
 
 
 @functools.cache
@@ -100,7 +128,7 @@ def addresses(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
                      d._address + w_off], dtype=np.int64)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def advance(adr, done, every, single_steps, i, nlog, n_max, t_start, V, qpos, qvel, act, xpos, xquat, ud,
             ws_qadr, car_qadr, vx_adr, mu, vmax, fn_max, scalars, contact, mus, cpos, hidden,
             body_pos, body_quat, lifted):

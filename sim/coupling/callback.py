@@ -120,6 +120,9 @@ def _act_dyn_cb(m, d, i):
 
     One actuator holds every state: with one state MuJoCo takes the returned rate, with more it
     calls once and the callback writes ``act_dot`` itself (MuJoCo's user dynamics, actnum > 1).
+    A data whose userdata is not packed (no header, or no suspension block) gets rate 0: the
+    returned one, or for several states the zeros MuJoCo 4.0.1 puts in ``act_dot`` before it
+    calls the callback.
     """
     words = carray(d, (_NWORDS,), dtype=np.int64)
     udp = _f64_ptr(words[OFF_UD // 8])

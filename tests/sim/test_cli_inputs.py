@@ -82,11 +82,11 @@ def test_meta_name_must_be_a_plain_file_name(tmp_path, name):
 @pytest.mark.parametrize("loop", ["compiled", "python"])
 def test_interrupted_run_writes_what_it_has(tmp_path, monkeypatch, capsys, loop):
     # Ctrl-C arrives as a KeyboardInterrupt: in the compiled loop (sim.stepping) it is raised when
-    # the loop hands back to Python, after the second chunk of runner.CHUNK samples; in the Python
-    # loop (where the compiled one is not available) at the 40th step. Either way the 40 rows
-    # logged so far are kept.
+    # the loop hands back to Python, here once it has logged 40 samples; in the Python loop (where
+    # the compiled one is not available) at the 40th step. Either way the 40 rows logged so far
+    # are kept.
     import mujoco
-    from sim import runner, stepping
+    from sim import stepping
     calls = {"n": 0}
     if loop == "compiled":
         assert stepping.available()
@@ -94,8 +94,7 @@ def test_interrupted_run_writes_what_it_has(tmp_path, monkeypatch, capsys, loop)
 
         def advance(*a):
             out = real(*a)
-            calls["n"] += 1
-            if calls["n"] == 40 // runner.CHUNK:
+            if a[1][0] >= 40:              # done[0]: the samples logged
                 raise KeyboardInterrupt
             return out
         monkeypatch.setattr(stepping, "advance", advance)
