@@ -143,3 +143,34 @@ def test_wheel_rail_label_keeps_the_cone_scene_apart():
     assert stability._wheel_rail(scenario.load(SC / "study_0.18.toml")) == "profiles"
     assert stability._wheel_rail(scenario.load(SC / "study_0.05.toml")) == "cone"
     assert stability._wheel_rail(scenario.load(SC / "study_cone_0.40.toml")) == "cone"
+
+
+def test_linearisation_keeps_the_friction_states_in_stick():
+    # The element build's friction elements are linear in stick (slope k1 + k2), and linear_scene
+    # keeps them: their states are MuJoCo activations, whose forces and rates the passive callback
+    # forms. mjd_transitionFD recomputes an activation's perturbation from the actuation stage on
+    # and would miss them (zero force change); stability._act_columns differentiates whole steps.
+    # Against the time domain of the same smooth scene (Kalker linear, RK4 0.25 ms, 20 s from
+    # 0.1 mm, where every element sticks), cone 0.4 at 60 km/h: the least damped root is
+    # +0.177 1/s at 1.80 Hz, the wheelsets' motion grows at +0.157 1/s (windowed RMS over the
+    # second half, sim.analysis.rms_growth) at 1.88 Hz (measured; a second growing root,
+    # +0.028 1/s at 1.36 Hz, mixes in). With mjd_transitionFD's own columns the root is
+    # +0.476 1/s at 2.53 Hz. Bounds: 6 % in frequency, 0.03 1/s in rate.
+    from sim import analysis, runner
+    base = scenario.load(SC / "study_cone_0.40.toml")
+    lin = stability.linear_scene(base)
+    A, _, sim = stability.linearise(lin, 60.0)
+    nv = sim.model.nv
+    assert sim.model.na == 24 and np.abs(A[nv:2 * nv, 2 * nv:]).max() > 1.0   # act moves forces
+    e = stability.eigen(lin, 60.0)
+    s = e["s"][stability.least_damped(e["s"])]
+    smooth = base.replace(method="linear", y0_m=1e-4, timestep=2.5e-4, speed_kmh=60.0,
+                          duration_s=20.0).validate()
+    summ, ser = runner.run(smooth, None, record=False)
+    assert summ["status"] == "ok"
+    t, y = ser["t"], ser["wheelset_y"][:, 0]
+    half = t > t[-1] / 2
+    crossings = np.nonzero(np.diff(np.sign(y[half] - y[half].mean())))[0]
+    f_td = (len(crossings) - 1) / 2 / (t[half][crossings[-1]] - t[half][crossings[0]])
+    assert abs(s.imag) / (2 * np.pi) == pytest.approx(f_td, rel=0.06)
+    assert float(s.real) == pytest.approx(analysis.rms_growth(t, y), abs=0.03)
