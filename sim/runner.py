@@ -23,7 +23,8 @@ complete, so a file under its final name is never partial.
 The steps and the logged samples between status checks run in compiled code
 (:func:`sim.stepping.advance`, ``mj_step`` called through MuJoCo's library), which hands a
 sample back to the checks here as soon as anything is flagged; where that is not available
-(another MuJoCo version, its library not found) the same loop runs in Python, sample by sample.
+(another MuJoCo version, its library not found, another passive callback installed) the same
+loop runs in Python, sample by sample.
 """
 from __future__ import annotations
 
