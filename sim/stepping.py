@@ -122,16 +122,17 @@ def available() -> bool:
 
 
 def addresses(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
-    """(mj_step, model, data, data's time, data's bad-acceleration count) as int64, for :func:`advance`."""
+    """The addresses :func:`advance` takes, as int64: ``mj_step``, the model, the data, the
+    data's time and its bad-acceleration count."""
     t_off, w_off = _KNOWN_OFFSETS[mujoco.__version__]
     return np.array([_library_step(), m._address, d._address, d._address + t_off,
                      d._address + w_off], dtype=np.int64)
 
 
 @njit(cache=True, nogil=True)
-def advance(adr, done, every, single_steps, i, nlog, n_max, t_start, V, qpos, qvel, act, xpos, xquat, ud,
-            ws_qadr, car_qadr, vx_adr, mu, vmax, fn_max, scalars, contact, mus, cpos, hidden,
-            body_pos, body_quat, lifted):
+def advance(adr, done, every, single_steps, i, nlog, n_max, t_start, V, qpos, qvel, act, xpos,
+            xquat, ud, ws_qadr, car_qadr, vx_adr, mu, vmax, fn_max, scalars, contact, mus, cpos,
+            hidden, body_pos, body_quat, lifted):
     """Log sample ``i``; while it is quiet, not the last (``nlog``) and fewer than ``n_max`` were
     logged, take ``every`` steps and log the next. ``single_steps``: stop stepping as soon as the
     coupling reports a failure (method "exact"). ``done[0]`` holds the count of samples logged
