@@ -149,7 +149,7 @@ def test_linearisation_keeps_the_friction_states_in_stick():
     # The element build's friction elements are linear in stick (slope k1 + k2), and linear_scene
     # keeps them: their states are MuJoCo activations, whose forces and rates the passive callback
     # forms. mjd_transitionFD recomputes an activation's perturbation from the actuation stage on
-    # and would miss them (zero force change); stability._act_columns differentiates whole steps.
+    # and would miss them (zero force change); sim.linearisation differentiates whole steps.
     # Against the time domain of the same smooth scene (Kalker linear, RK4 0.25 ms, 20 s from
     # 0.1 mm, where every element sticks), cone 0.4 at 60 km/h: the least damped root is
     # +0.177 1/s at 1.80 Hz, the wheelsets' motion grows at +0.157 1/s (windowed RMS over the
