@@ -1,7 +1,11 @@
-"""Shared test fixtures: the reference material in ../shared/ (skip, saying why, where absent)."""
+"""Shared test fixtures: the reference material in ../shared/ (skip, saying why, where absent),
+the session's contact-table cache, the order of the packages and the callback's precompilation."""
 from __future__ import annotations
 
+import os
 import pathlib
+import subprocess
+import sys
 
 import pytest
 
@@ -30,3 +34,39 @@ def table_cache(tmp_path_factory):
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("SIM_CACHE_DIR", str(d))
         yield d
+
+
+# numba compiles the force callback and everything it calls (every creep-force method) in about
+# three minutes on a fresh clone, one core. A second process compiles it into numba's on-disk
+# cache while this one runs the library's tests, which do not need it; the simulation's tests
+# come last and load it from the cache (or compile it themselves if it is not there yet). Where
+# the cache is warm the helper only loads it (a few seconds). It never decides a result: its
+# output is discarded, a failure there surfaces in the tests that use the callback.
+_ORDER = ("wheelrail", "viz", "models", "sim")
+_WARM = ("from sim import coupling, stepping; coupling.load_callback(); stepping.warm_up()")
+
+
+def pytest_sessionstart(session):
+    if os.environ.get("WHEELRAIL_TEST_PRECOMPILE", "1") == "0":
+        return
+    session.config._precompile = subprocess.Popen(
+        [sys.executable, "-c", _WARM], cwd=REPO, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL)
+
+
+def pytest_sessionfinish(session):
+    p = getattr(session.config, "_precompile", None)
+    if p is not None and p.poll() is None:
+        p.terminate()
+        p.wait()
+
+
+def _rank(item) -> int:
+    parts = pathlib.Path(str(item.path)).relative_to(REPO / "tests").parts
+    return _ORDER.index(parts[0]) if parts[0] in _ORDER else len(_ORDER)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """The library's tests first, the simulation's last (a stable sort: order within a
+    package unchanged)."""
+    items.sort(key=_rank)
