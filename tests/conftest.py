@@ -38,11 +38,12 @@ def table_cache(tmp_path_factory):
 
 # numba compiles the force callback and everything it calls (every creep-force method) in about
 # three minutes on a fresh clone, one core. A second process compiles it into numba's on-disk
-# cache while this one runs the library's tests, which do not need it; the simulation's tests
-# come last and load it from the cache (or compile it themselves if it is not there yet). Where
-# the cache is warm the helper only loads it (a few seconds). It never decides a result: its
-# output is discarded, a failure there surfaces in the tests that use the callback.
-_ORDER = ("wheelrail", "viz", "models", "sim")
+# cache while this one runs the library's and the models' tests, which do not need it; the
+# simulation's and the figures' tests come last and load it from the cache (or compile it
+# themselves if it is not there yet). Where the cache is warm the helper only loads it (a few
+# seconds). It decides no result: its output is discarded, and a failure there surfaces in the
+# tests that use the callback. WHEELRAIL_TEST_PRECOMPILE=0 turns it off.
+_ORDER = ("wheelrail", "models", "sim", "viz")
 _WARM = ("from sim import coupling, stepping; coupling.load_callback(); stepping.warm_up()")
 
 
@@ -67,6 +68,6 @@ def _rank(item) -> int:
 
 
 def pytest_collection_modifyitems(session, config, items):
-    """The library's tests first, the simulation's last (a stable sort: order within a
-    package unchanged)."""
+    """The library's and the models' tests first, then the simulation's and the figures' (a
+    stable sort: the order within a package unchanged)."""
     items.sort(key=_rank)
