@@ -122,10 +122,10 @@ def scene_rows(names: list[str]) -> list[dict]:
     return rows
 
 
-def method_rt(name: str, method: str, sim_s: float, n: int = 1) -> float:
+def method_rt(name: str, method: str, sim_s: float, n: int = 1, **kw) -> float:
     """x real time of ``name`` run with ``method`` for ``sim_s`` simulated seconds (median of
-    ``n`` runs)."""
-    scn = scenario.load(SC / f"{name}.toml").replace(method=method, duration_s=sim_s).validate()
+    ``n`` runs); ``kw``: further scenario fields (e.g. ``exact_ftol``)."""
+    scn = scenario.load(SC / f"{name}.toml").replace(method=method, duration_s=sim_s, **kw).validate()
     return statistics.median(runner.run(scn, None, record=True)[0]["realtime_factor"] for _ in range(n))
 
 
@@ -142,7 +142,13 @@ def run() -> str:
             tables[r["scene"]].append(method_rt(r["scene"], "exact-table", SIM_S))
     for r in rows:
         r["rt_table"] = statistics.median(tables[r["scene"]])
-    rt_exact = method_rt("study_0.40", "exact", 1.0)
+    # the exact solver at its default stopping test and with TANG's force-step test at 1e-4
+    # (exact_ftol), alternating
+    rt_x = {0.0: [], 1e-4: []}
+    for _ in range(2):
+        for ftol in rt_x:
+            rt_x[ftol].append(method_rt("study_0.40", "exact", 1.0, exact_ftol=ftol))
+    rt_exact, rt_exact_f = (statistics.median(rt_x[k]) for k in (0.0, 1e-4))
     out = ["## The study scenes at their shipped step (`sim/scenarios/study_*.toml`)", "",
            f"Each scene's {SIM_S:g} s run as `python -m sim run` runs it (logging, health checks; "
            f"FASTSIM 20x20, one core; the median of {N_RUNS} runs, whose range the line below the "
@@ -165,7 +171,9 @@ def run() -> str:
             f"(its {N_RUNS} runs {', '.join(f'{x:.1f}' for x in worst['rt_runs'])}; aim 20x; single "
             f"runs of all scenes {lo:.1f}-{hi:.1f}x); median over the scenes {statistics.median(r['rt_run'] for r in rows):.1f}x. "
             f"The tabulated exact theory: median {statistics.median(r['rt_table'] for r in rows):.1f}x. "
-            f"The exact solver in the loop (20x20, warm-started; study_0.40, 1 s): {rt_exact:.2f}x."]
+            f"The exact solver in the loop (20x20, warm-started; study_0.40, 1 s, median of two runs "
+            f"alternating with the next): {rt_exact:.2f}x; with TANG's force-step test at 1e-4 "
+            f"(`exact_ftol`): {rt_exact_f:.2f}x."]
     return "\n".join(out) + "\n"
 
 

@@ -51,6 +51,8 @@
     grid = [20, 20]               # FASTSIM/exact discretisation (mx, my)
     flexibility = "three"         # FASTSIM with contact "hertz": "three" (eq. 8) | "single"
     march = "projection"          # FASTSIM's slip march: "projection" (Kalker) | "second-order"
+    exact_ftol = 0.0              # method "exact": TANG's force-step stopping test in mu fn,
+                                  #   [0, 1e-3] (0: the max-step test alone; sim.coupling.pack)
     mu = 0.3
     duration_s = 10.0
     dt_s = 2.5e-4
@@ -156,6 +158,7 @@ class Scenario:
     grid: tuple[int, int] = (20, 20)
     flexibility: str = "three"
     march: str = "projection"
+    exact_ftol: float = 0.0
     mu: float = 0.3
     duration_s: float = 10.0
     log_dt_s: float = 0.005
@@ -240,6 +243,13 @@ class Scenario:
         if self.flexibility not in FLEXIBILITIES:
             raise ValueError(f"flexibility must be one of {FLEXIBILITIES} (FASTSIM: three "
                              f"flexibilities L1, L2, L3, eq. 8, or a single one), got {self.flexibility!r}")
+        from .coupling.layout import EXACT_FTOL_MAX
+        if not (0.0 <= self.exact_ftol <= EXACT_FTOL_MAX):
+            raise ValueError(f"run.exact_ftol must be in [0, {EXACT_FTOL_MAX}] (TANG's force-step "
+                             f"test in mu fn; 0: off), got {self.exact_ftol!r}")
+        if self.exact_ftol > 0.0 and self.method != "exact":
+            raise ValueError(f"run.exact_ftol = {self.exact_ftol!r} applies to method 'exact' only, "
+                             f"got method {self.method!r}")
         for key, default in (("march", "projection"), ("flexibility", "three")):
             v = getattr(self, key)
             if v != default and not self.takes_fastsim_options():
@@ -464,7 +474,7 @@ def load(path: str | pathlib.Path) -> Scenario:
                        "suspension", "link_friction", "spring_friction"},
              "track": {"profiles", "conicity", "table", *TRACK_FILE_KEYS},
              "run": {"speed_kmh", "y0_m", "yaw0_rad", "release", "method", "contact", "grid", "flexibility", "march", "mu",
-                     "duration_s", "dt_s", "integrator", "log_dt_s"},
+                     "exact_ftol", "duration_s", "dt_s", "integrator", "log_dt_s"},
              "critical_speed": {"v_lo_kmh", "v_hi_kmh", "tol_kmh", "duration_s"},
              "meta": {"name", "description"}}
     params = []
@@ -547,6 +557,7 @@ def load(path: str | pathlib.Path) -> Scenario:
                  method=text("run", rn, "method", "fastsim"), contact=text("run", rn, "contact", "hertz"),
                  grid=tuple(grid), flexibility=text("run", rn, "flexibility", "three"),
                  march=text("run", rn, "march", "projection"),
+                 exact_ftol=num("run", rn, "exact_ftol", 0.0),
                  mu=num("run", rn, "mu", 0.3), duration_s=num("run", rn, "duration_s", 10.0),
                  log_dt_s=num("run", rn, "log_dt_s", 0.005),
                  v_lo_kmh=num("critical_speed", cs, "v_lo_kmh", 40.0),

@@ -23,7 +23,7 @@ from .layout import (H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FAIL, H_FAIL_CALL, H_FAI
                      H_OFF_LANES,
                      MEMO_DOF,
                      H_OFF_HZ, H_OFF_NH, H_OFF_OUT, H_OFF_POSE, H_OFF_SCR, H_OFF_SUSP,
-                     H_OFF_XTAB, H_OFF_XWS, H_R0, H_STATUS, H_V, H_VMIN, H_XWARM, H_Y0, MAX_WS,
+                     H_OFF_XTAB, H_OFF_XWS, H_R0, H_STATUS, H_V, H_VMIN, H_XFTOL, H_XWARM, H_Y0, MAX_WS,
                      NOUT, O_A, XTAB_HEAD,
                      O_B, O_DELTA, O_ETA, O_FN, O_FX, O_FY, O_GAMMA, O_MZ, O_PHI, O_PX, O_PY,
                      O_PZ, O_R, O_XI, O_YR, WS_BASE, WS_LEN, _xws)
@@ -215,7 +215,7 @@ def creep_totals(ud, slot, warm, a, b, fn, xi, eta, phi):
         if warm and ud[H_XWARM] > 0.0 and ud[H_OFF_XWS] > 0.0:
             pn_, px_, py_, DX_, DF_, Mt_, st_, W_ = _xws(ud, slot, mx, my)
             return _exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn_, px_, py_,
-                                    DX_, DF_, Mt_, st_, W_)
+                                    DX_, DF_, Mt_, st_, W_, ud[H_XFTOL])
         return _exact_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my)
     if method == M_EXACT_TABLE:
         coef, ccoef, meta = _xtab(ud)

@@ -60,8 +60,12 @@ H_OFF_XTAB = 52        # method "exact-table": the tabulated exact theory (xtab_
 H_MARCH = 53           # FASTSIM's slip march: 0 Kalker's radial projection, 1 second order
 H_OFF_MEMO = 54        # the log's evaluation kept for the next step's first stage (memo_block; 0: none)
 H_OFF_LANES = 55       # FASTSIM's workspace (wheelrail.kernels.fastsim_totals_ws): LANE_ROWS x my
+H_XFTOL = 56           # method "exact": TANG's force-step stopping test, in mu fn (0: off)
+#: largest H_XFTOL (sim.coupling.pack's exact_ftol): the test bounds the force change of one
+#: TANG step; its force error stays below a tenth of the 20x20 grid's own (BENCHMARKS.md)
+EXACT_FTOL_MAX = 1e-3
 FAIL_FIELDS = ("wheelset", "side", "point", "a", "b", "fn", "xi", "eta", "phi")
-HEADER = 56
+HEADER = 57
 WS_BASE = HEADER          # per wheelset: qadr, dadr, spin_dadr (-1: prescribed), omega_presc
 WS_LEN = 8
 MAX_WS = 2

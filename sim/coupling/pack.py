@@ -13,7 +13,8 @@ from .layout import (DATA_BASE, H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FLEX, H_FNREF
                      H_LEN, H_MAGIC, H_METHOD, H_MU, H_MX, H_MY, H_N, H_NA, H_NH_M, H_NH_NE,
                      H_NQ, H_NU, H_NV, H_NWS, H_OFF_DATA, H_OFF_HID, H_OFF_HZ, H_OFF_NH,
                      H_OFF_OUT, H_OFF_POSE, H_OFF_SCR, H_OFF_SUSP, H_OFF_XTAB, H_OFF_XWS, H_R0, H_V,
-                     H_VMIN, H_XWARM, H_Y0, HEADER, MAGIC, MAX_WS, METHODS, NOUT, NSCR, WS_BASE,
+                     H_VMIN, H_XFTOL, H_XWARM, H_Y0, HEADER, EXACT_FTOL_MAX, MAGIC, MAX_WS, METHODS,
+                     NOUT, NSCR, WS_BASE,
                      WS_LEN, XWS_SLOTS, userdata_size, xtab_block, xws_len, H_OFF_MEMO, MEMO_DOF,
                      MEMO_LEN, H_OFF_LANES, LANE_ROWS)
 from wheelrail.kernels import F_A, F_B, F_GAP, GAP_PRESENT, hertz_ab
@@ -31,7 +32,8 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
          flex: str = "three", march: str = "projection", fn_ref: float | None = None,
          chi: float | None = None,
          E: float | None = None, nu: float | None = None, v_min: float = 0.05,
-         hidden_window: float = 2e-3, gap_table=None, exact_warm: bool = True) -> np.ndarray:
+         hidden_window: float = 2e-3, gap_table=None, exact_warm: bool = True,
+         exact_ftol: float = 0.0) -> np.ndarray:
     """The userdata vector for one model/scene (see the layout constants).
 
     ``gap_table`` (:class:`wheelrail.nonhertz.table.GapTable` built on ``table``): the normal
@@ -56,6 +58,12 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     userdata is not part of MuJoCo's physics state, so a rollout does not reset it -- re-pack
     the userdata between rollouts for bit-identical repeats), not bit-identical to a cold-start
     run. False: every call solves from zero (stateless).
+
+    ``exact_ftol`` (method "exact", warm solves; in [0, 1e-3]): TANG stops also when an
+    iteration's step changes the force by <= exact_ftol mu fn (``ftol`` of
+    :func:`wheelrail.kernels.exact_totals_ws`), a bounded force error for fewer iterations;
+    0 keeps the solver's max-step test alone. The logged forces are cold solves to the default
+    test either way.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
@@ -63,6 +71,9 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
         raise ValueError(f"mu must be in [0, 2], got {mu!r}")
     if speed < 0.0 or not math.isfinite(speed):
         raise ValueError(f"speed must be >= 0 m/s, got {speed!r}")
+    if not (0.0 <= exact_ftol <= EXACT_FTOL_MAX):
+        raise ValueError(f"exact_ftol must be in [0, {EXACT_FTOL_MAX}] (mu fn; 0: off), got "
+                         f"{exact_ftol!r}")
     mx, my = (int(grid[0]), int(grid[1]))
     if mx < 1 or my < 1:
         raise ValueError(f"grid must be two positive integers, got {grid!r}")
@@ -158,6 +169,7 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     if method == "exact":
         ud[H_OFF_XWS] = off
         ud[H_XWARM] = 1.0 if exact_warm else 0.0
+        ud[H_XFTOL] = exact_ftol
         off += XWS_SLOTS * xws_len(mx, my)     # zeros: no history (a cold first solve)
     if method == "exact-table":
         blk = xtab_block(nu)

@@ -195,3 +195,59 @@ def test_warm_started_run_is_reproducible_and_follows_the_cold_run():
     drift = np.max(np.abs(y_c - scn.y0_m))
     assert drift > 1e-7
     assert np.max(np.abs(y_w - y_c)) < 1e-4 * drift
+
+
+def test_force_step_test_bounds_the_error_and_saves_iterations():
+    # exact_ftol adds TANG's force-step stopping test (stop also when a step changes the force
+    # by <= ftol mu fn). The bench's stopping-test study (BENCHMARKS.md, "Exact theory") measures
+    # the force error of warm solves at 20x20 as at most 5e-5 mu fn at ftol 1e-4 (2e-7 mu fn at
+    # the max-step test alone): the callback's own solves at ftol 1e-4 must stay within 2e-4
+    # mu fn of cold solves to the default test, and they must stop earlier on the same steps
+    # (TANG's iterations of the last solve, state[8], summed over the compared calls).
+    def iterations_and_error(ftol):
+        sim = runner.prepare(SCN.replace(exact_ftol=ftol).validate())
+        assert sim.data.userdata[coupling.H_XFTOL] == ftol
+        mx, my = SCN.grid
+        its = 0
+        worst = 0.0
+        with coupling.installed():
+            for _ in range(8):
+                worst = max(worst, _step_and_compare(sim, 10, 10))
+                for slot in (0, 3):
+                    its += coupling._xws(sim.data.userdata, slot, mx, my)[6][8]
+        return its, worst
+
+    its0, err0 = iterations_and_error(0.0)
+    its1, err1 = iterations_and_error(1e-4)
+    assert err0 < 1e-6 and err1 < 2e-4
+    assert its1 < its0
+
+
+def test_force_step_test_is_checked():
+    for bad in (-1e-6, 2e-3, math.nan):
+        with pytest.raises(ValueError, match=r"exact_ftol must be in \[0, 0.001\]"):
+            SCN.replace(exact_ftol=bad).validate()
+    with pytest.raises(ValueError, match="applies to method 'exact' only"):
+        SCN.replace(method="fastsim", exact_ftol=1e-4).validate()
+
+
+@pytest.mark.validate
+def test_force_step_test_moves_no_reported_result_of_study_040():
+    # study_0.40 with the exact solver in the loop (20x20), 10 s at its shipped step: exact_ftol
+    # = 1e-4 against the max-step test alone, held to the shipped-step criterion
+    # (tests/sim/test_shipped_step.py): the same status and verdict, the growth rate within 2 %
+    # or 0.005 1/s, the frequency within 0.5 %, the end amplitude within 1 %.
+    import pathlib
+    scn = scenario.load(pathlib.Path(__file__).resolve().parents[2] / "sim" / "scenarios" /
+                        "study_0.40.toml").replace(method="exact").validate()
+    s0, _ = runner.run(scn, None, record=False)
+    s1, _ = runner.run(scn.replace(exact_ftol=1e-4).validate(), None, record=False)
+    assert s0["status"] == s1["status"] == "ok"
+    assert s0["verdict"] == s1["verdict"]
+    g0, g1 = s0["growth_rate_per_s"], s1["growth_rate_per_s"]
+    assert abs(g1 - g0) <= max(0.02 * abs(g0), 0.005), (g0, g1)
+    assert s1["frequency_hz"] == pytest.approx(s0["frequency_hz"], rel=5e-3)
+    a0, a1 = s0["final_amplitude_m"], s1["final_amplitude_m"]
+    assert abs(a1 - a0) <= 0.01 * a0, (a0, a1)
+    print("exact_ftol 0 / 1e-4: growth", g0, g1, "amplitude", a0, a1, "x real time",
+          s0["realtime_factor"], s1["realtime_factor"])

@@ -128,7 +128,7 @@ def _clear(pn, px, py, state):
 
 @njit(cache=True)
 def exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, DF, Mt, state,
-                    W):
+                    W, ftol=0.0):
     """:func:`exact_totals` warm-started from a caller-kept workspace (time stepping).
 
     ``pn, px, py`` (mx, my) and ``DX, DF, Mt, state, W`` (:func:`new_workspace` with memory
@@ -142,6 +142,9 @@ def exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, D
     study), but not bit-identical to a cold solve. A warm start that does not converge is
     retried cold; NaN forces (and a cleared workspace) only when the cold solve fails too.
     ``fn <= 0`` (no contact) gives zeros and clears the workspace.
+    ``ftol`` > 0 adds TANG's force-step stopping test (:func:`tang_steady_ws`: stop also when
+    the step's force change is <= ftol mu fn; BENCHMARKS.md, exact theory, its force errors):
+    fewer iterations for a bounded force error; 0 (the default) keeps the max-step test alone.
     """
     if fn <= 0.0:
         _clear(pn, px, py, state)
@@ -156,7 +159,7 @@ def exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, D
         fx, fy, mz, it, res, ok = solve_hertz_nb(a, b, fn, xi, eta, phi, mu, G, nu, margin, Bnear,
                                                  An_hat, Bxx_hat, Bxy_hat, Byy_hat, pn, px, py,
                                                  DX, DF, Mt, state, W, True, 1e-6, 2000, 3.0,
-                                                 TOTALS_MEMORY, 1.0 / 6.0)
+                                                 TOTALS_MEMORY, 1.0 / 6.0, ftol)
         if ok:
             return fx, fy, mz
         _clear(pn, px, py, state)
