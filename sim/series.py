@@ -74,9 +74,15 @@ def _yaw(q0, q1, q2, q3):
 def _evaluate(qpos, qvel, act, ud):
     """The wheel-rail kernel (and the suspension elements') at this state, kept for the next
     step's first stage (:func:`sim.coupling.kernel.memo_store`); returns the number of
-    wheelsets outside their contact table (as :func:`sim.coupling.evaluate`)."""
+    wheelsets outside their contact table (as :func:`sim.coupling.evaluate`).
+
+    Where the memo serves the next step (``H_OFF_MEMO``), method "exact" solves here as that
+    first stage would, warm from the callback's workspaces, and the stage takes the result: the
+    run's sequence of solves is the one of plain stepping. Without a memo it solves cold and
+    leaves the workspaces alone."""
     qfrc = np.zeros(qvel.shape[0])
-    n_out = coupling.kernel(qpos, qvel, qfrc, ud, False) if ud[coupling.H_NWS] > 0 else 0
+    warm = ud[coupling.H_OFF_MEMO] > 0.0
+    n_out = coupling.kernel(qpos, qvel, qfrc, ud, warm) if ud[coupling.H_NWS] > 0 else 0
     off = int(ud[coupling.H_OFF_SUSP])
     if off > 0:
         _susp.kernel(qpos, qvel, qfrc, act, ud, off)

@@ -689,10 +689,11 @@ def memo_store(qpos, qvel, act, na, qfrc, ud):
     mj_forward), which :func:`memo_take` then answers from here: the same numbers, bit for bit
     (:func:`sim.coupling.pack` keeps a memo only for a model whose MuJoCo passive forces are
     zero, e.g. not the flexible carbody's sprung hinge: adding the kept sum then equals adding
-    its terms), one evaluation fewer per logged sample. Not for method "exact", whose warm
-    starts make the callback's solve differ from the log's within the solver's tolerance."""
+    its terms), one evaluation fewer per logged sample. Method "exact": the log solves warm
+    from the callback's workspaces (:func:`sim.series._evaluate`), exactly the solve the first
+    stage would make."""
     o = int(ud[H_OFF_MEMO])
-    if o <= 0 or int(ud[H_METHOD]) == M_EXACT:
+    if o <= 0:
         return
     m = MEMO_DOF
     for i in range(qpos.shape[0]):

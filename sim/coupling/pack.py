@@ -62,8 +62,7 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     ``exact_ftol`` (method "exact", warm solves; in [0, 1e-3]): TANG stops also when an
     iteration's step changes the force by <= exact_ftol mu fn (``ftol`` of
     :func:`wheelrail.kernels.exact_totals_ws`), a bounded force error for fewer iterations;
-    0 keeps the solver's max-step test alone. The logged forces are cold solves to the default
-    test either way.
+    0 keeps the solver's max-step test alone.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")

@@ -45,11 +45,14 @@ def test_exact_run_finishes_and_uses_the_exact_solver(exact_run):
     for i in (1, len(ser["t"]) // 2, len(ser["t"]) - 1):
         for s in range(2):
             a, b, fn, xi, eta, phi, fx, fy, mz = (float(ser[f][i, 0, s, 0]) for f in FIELDS)
-            # the logged forces (coupling.evaluate: the kernel re-run cold at the logged state)
-            # are the stateless exact kernel's at the logged inputs; the warm-started solves of
-            # the time loop itself are checked in test_warm_started_callback_solves_match_cold_solves
+            # the logged forces are the callback's own warm solve at the logged state (it serves
+            # the next step's first stage: test_the_log_is_the_first_stages_solve), the discrete
+            # solution to the solver's tolerance: within 1e-6 mu fn of the stateless kernel's at
+            # the logged inputs (the bench's stopping-test study: <= 2e-7 mu fn)
             ref = exact_totals(a, b, fn, xi, eta, phi, SCN.mu, G, nu, 12, 12)
-            np.testing.assert_allclose((fx, fy, mz), ref, rtol=1e-9, atol=1e-9)
+            scale = SCN.mu * fn
+            assert abs(fx - ref[0]) < 1e-6 * scale and abs(fy - ref[1]) < 1e-6 * scale
+            assert abs(mz - ref[2]) < 1e-6 * scale * math.sqrt(a * b)
 
 
 def test_exact_forces_tend_to_kalker_linear_theory(exact_run):
@@ -89,6 +92,26 @@ def test_exact_run_follows_the_linear_run(exact_run):
     drift = np.max(np.abs(lin["wheelset_y"][:, 0] - SCN.y0_m))
     assert drift > 1e-6
     assert np.max(np.abs(ser["wheelset_y"][:, 0] - lin["wheelset_y"][:, 0])) < 0.12 * drift
+
+
+def test_the_log_is_the_first_stages_solve():
+    # The runner's log solves each logged state warm from the callback's workspaces and hands
+    # the forces to the next step's first stage (sim.coupling.kernel.memo_take): the run makes
+    # the solves plain stepping makes, no more (its trajectory bit for bit, one evaluation a
+    # logged sample in place of a first stage: 4 nstep + 1 calls), and logging costs no solve.
+    scn = SCN.replace(duration_s=0.05).validate()
+    sim = runner.prepare(scn)
+    assert sim.data.userdata[coupling.H_OFF_MEMO] > 0
+    with coupling.installed():
+        ser, status, why = runner.simulate(sim, scn.duration_s, record=False)
+    assert status == "ok", why
+    nstep = int(round(sim.data.time / sim.model.opt.timestep))
+    bare = runner.prepare(scn)
+    with coupling.installed():
+        mujoco.mj_step(bare.model, bare.data, nstep=nstep)
+    assert np.array_equal(sim.data.qpos, bare.data.qpos)
+    assert len(ser["t"]) > 10
+    assert sim.data.userdata[coupling.H_NCALL] == 4 * nstep + 1 == bare.data.userdata[coupling.H_NCALL] + 1
 
 
 def test_non_converged_exact_solve_stops_the_run_with_a_reason():
