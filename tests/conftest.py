@@ -47,12 +47,14 @@ _ORDER = ("wheelrail", "models", "sim", "viz")
 _WARM = ("from sim import coupling, stepping; coupling.load_callback(); stepping.warm_up()")
 
 
-def pytest_sessionstart(session):
-    if os.environ.get("WHEELRAIL_TEST_PRECOMPILE", "1") == "0":
+def _precompile(config, items) -> None:
+    """Start the helper when a test that needs the callback is selected (and it is not off)."""
+    if os.environ.get("WHEELRAIL_TEST_PRECOMPILE", "1") == "0" or config.option.collectonly:
         return
-    session.config._precompile = subprocess.Popen(
-        [sys.executable, "-c", _WARM], cwd=REPO, stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL)
+    if any(_rank(it) in (_ORDER.index("sim"), _ORDER.index("viz")) for it in items):
+        config._precompile = subprocess.Popen(
+            [sys.executable, "-c", _WARM], cwd=REPO, stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL)
 
 
 def pytest_sessionfinish(session):
@@ -63,7 +65,10 @@ def pytest_sessionfinish(session):
 
 
 def _rank(item) -> int:
-    parts = pathlib.Path(str(item.path)).relative_to(REPO / "tests").parts
+    try:
+        parts = pathlib.Path(str(item.path)).resolve().relative_to(REPO / "tests").parts
+    except ValueError:              # not under tests/ (e.g. a doctest): with the last
+        return len(_ORDER)
     return _ORDER.index(parts[0]) if parts[0] in _ORDER else len(_ORDER)
 
 
@@ -71,3 +76,4 @@ def pytest_collection_modifyitems(session, config, items):
     """The library's and the models' tests first, then the simulation's and the figures' (a
     stable sort: the order within a package unchanged)."""
     items.sort(key=_rank)
+    _precompile(config, items)

@@ -35,7 +35,9 @@ callback four times a step). :func:`evaluate` runs the same kernel from Python f
 Its one state: with method "exact" each contact's solver workspace (last pressure, tractions,
 Anderson pairs) in ``userdata``, the start of the next solve of that contact (warm start,
 :func:`pack`'s ``exact_warm``). It changes no physics -- every solve returns the discrete
-solution to the solver's tolerance from any start -- and logging does not touch it.
+solution to the solver's tolerance from any start. The runner's log solves warm from it, as
+the next step's first stage would, and hands that stage its forces (the memo, :func:`pack`);
+:func:`evaluate` solves cold and does not touch it.
 
 A creep-force method that returns a non-finite force (the exact solver returns NaN when it
 does not converge) never reaches the dynamics: that contact gets no tangential force, its

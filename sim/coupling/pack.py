@@ -28,6 +28,13 @@ def _own_passive(model) -> bool:
                 or np.any(model.body_gravcomp) or model.opt.density > 0.0 or model.opt.viscosity > 0.0)
 
 
+def _checked_ftol(exact_ftol):
+    if not (0.0 <= exact_ftol <= EXACT_FTOL_MAX):
+        raise ValueError(f"exact_ftol must be in [0, {EXACT_FTOL_MAX}] (mu fn; 0: off), got "
+                         f"{exact_ftol!r}")
+    return float(exact_ftol)
+
+
 def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 20),
          flex: str = "three", march: str = "projection", fn_ref: float | None = None,
          chi: float | None = None,
@@ -70,9 +77,7 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
         raise ValueError(f"mu must be in [0, 2], got {mu!r}")
     if speed < 0.0 or not math.isfinite(speed):
         raise ValueError(f"speed must be >= 0 m/s, got {speed!r}")
-    if not (0.0 <= exact_ftol <= EXACT_FTOL_MAX):
-        raise ValueError(f"exact_ftol must be in [0, {EXACT_FTOL_MAX}] (mu fn; 0: off), got "
-                         f"{exact_ftol!r}")
+    exact_ftol = _checked_ftol(exact_ftol)
     mx, my = (int(grid[0]), int(grid[1]))
     if mx < 1 or my < 1:
         raise ValueError(f"grid must be two positive integers, got {grid!r}")

@@ -224,8 +224,10 @@ def test_force_step_test_bounds_the_error_and_saves_iterations():
     # exact_ftol adds TANG's force-step stopping test (stop also when a step changes the force
     # by <= ftol mu fn). The bench's stopping-test study (BENCHMARKS.md, "Exact theory") measures
     # the force error of warm solves at 20x20 as at most 5e-5 mu fn at ftol 1e-4 (2e-7 mu fn at
-    # the max-step test alone): the callback's own solves at ftol 1e-4 must stay within 2e-4
-    # mu fn of cold solves to the default test, and they must stop earlier on the same steps
+    # the max-step test alone); the error left after a step of force change <= ftol is below
+    # ftol where the iteration contracts by < 0.5 a step (about 0.45: exact.md, Speed). So the
+    # callback's own solves at ftol 1e-4 must stay within 1e-4 mu fn of cold solves to the
+    # default test, and they must stop earlier on the same steps
     # (TANG's iterations of the last solve, state[8], summed over the compared calls).
     def iterations_and_error(ftol):
         sim = runner.prepare(SCN.replace(exact_ftol=ftol).validate())
@@ -242,7 +244,7 @@ def test_force_step_test_bounds_the_error_and_saves_iterations():
 
     its0, err0 = iterations_and_error(0.0)
     its1, err1 = iterations_and_error(1e-4)
-    assert err0 < 1e-6 and err1 < 2e-4
+    assert err0 < 1e-6 and err1 < 1e-4
     assert its1 < its0
 
 
