@@ -243,10 +243,11 @@ class Scenario:
         if self.flexibility not in FLEXIBILITIES:
             raise ValueError(f"flexibility must be one of {FLEXIBILITIES} (FASTSIM: three "
                              f"flexibilities L1, L2, L3, eq. 8, or a single one), got {self.flexibility!r}")
-        from .coupling.layout import EXACT_FTOL_MAX
-        if not (0.0 <= self.exact_ftol <= EXACT_FTOL_MAX):
-            raise ValueError(f"run.exact_ftol must be in [0, {EXACT_FTOL_MAX}] (TANG's force-step "
-                             f"test in mu fn; 0: off), got {self.exact_ftol!r}")
+        from .coupling.layout import check_exact_ftol
+        try:
+            self.exact_ftol = check_exact_ftol(self.exact_ftol)
+        except ValueError as e:
+            raise ValueError(f"run.{e}") from None
         if self.exact_ftol > 0.0 and self.method != "exact":
             raise ValueError(f"run.exact_ftol = {self.exact_ftol!r} applies to method 'exact' only, "
                              f"got method {self.method!r}")

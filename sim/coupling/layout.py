@@ -64,6 +64,14 @@ H_XFTOL = 56           # method "exact": TANG's force-step stopping test, in mu 
 #: largest H_XFTOL (sim.coupling.pack's exact_ftol): the test bounds the force change of one
 #: TANG step; its force error stays below a tenth of the 20x20 grid's own (BENCHMARKS.md)
 EXACT_FTOL_MAX = 1e-3
+
+
+def check_exact_ftol(exact_ftol) -> float:
+    """``exact_ftol`` as a float; ValueError naming the value and the range outside it."""
+    if not (0.0 <= exact_ftol <= EXACT_FTOL_MAX):
+        raise ValueError(f"exact_ftol must be in [0, {EXACT_FTOL_MAX}] (TANG's force-step test "
+                         f"in mu fn; 0: off), got {exact_ftol!r}")
+    return float(exact_ftol)
 FAIL_FIELDS = ("wheelset", "side", "point", "a", "b", "fn", "xi", "eta", "phi")
 HEADER = 57
 WS_BASE = HEADER          # per wheelset: qadr, dadr, spin_dadr (-1: prescribed), omega_presc

@@ -13,7 +13,7 @@ from .layout import (DATA_BASE, H_CHI, H_CONTACT, H_DY, H_ESTAR, H_FLEX, H_FNREF
                      H_LEN, H_MAGIC, H_METHOD, H_MU, H_MX, H_MY, H_N, H_NA, H_NH_M, H_NH_NE,
                      H_NQ, H_NU, H_NV, H_NWS, H_OFF_DATA, H_OFF_HID, H_OFF_HZ, H_OFF_NH,
                      H_OFF_OUT, H_OFF_POSE, H_OFF_SCR, H_OFF_SUSP, H_OFF_XTAB, H_OFF_XWS, H_R0, H_V,
-                     H_VMIN, H_XFTOL, H_XWARM, H_Y0, HEADER, EXACT_FTOL_MAX, MAGIC, MAX_WS, METHODS,
+                     H_VMIN, H_XFTOL, H_XWARM, H_Y0, HEADER, check_exact_ftol, MAGIC, MAX_WS, METHODS,
                      NOUT, NSCR, WS_BASE,
                      WS_LEN, XWS_SLOTS, userdata_size, xtab_block, xws_len, H_OFF_MEMO, MEMO_DOF,
                      MEMO_LEN, H_OFF_LANES, LANE_ROWS)
@@ -26,13 +26,6 @@ def _own_passive(model) -> bool:
     (:func:`sim.coupling.kernel.memo_store`), so the model gets none."""
     return bool(np.any(model.jnt_stiffness) or np.any(model.dof_damping) or model.ntendon > 0
                 or np.any(model.body_gravcomp) or model.opt.density > 0.0 or model.opt.viscosity > 0.0)
-
-
-def _checked_ftol(exact_ftol):
-    if not (0.0 <= exact_ftol <= EXACT_FTOL_MAX):
-        raise ValueError(f"exact_ftol must be in [0, {EXACT_FTOL_MAX}] (mu fn; 0: off), got "
-                         f"{exact_ftol!r}")
-    return float(exact_ftol)
 
 
 def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 20),
@@ -77,7 +70,7 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
         raise ValueError(f"mu must be in [0, 2], got {mu!r}")
     if speed < 0.0 or not math.isfinite(speed):
         raise ValueError(f"speed must be >= 0 m/s, got {speed!r}")
-    exact_ftol = _checked_ftol(exact_ftol)
+    exact_ftol = check_exact_ftol(exact_ftol)
     mx, my = (int(grid[0]), int(grid[1]))
     if mx < 1 or my < 1:
         raise ValueError(f"grid must be two positive integers, got {grid!r}")
