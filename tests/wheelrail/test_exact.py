@@ -532,6 +532,31 @@ def test_predictor_combines_several_solves_exactly_on_the_linear_problem():
         assert getattr(seq, q) == pytest.approx(getattr(cold, q), rel=1e-7)
 
 
+def test_predictor_scales_the_last_solve_to_a_new_load():
+    """TANG is homogeneous of degree one in its data: pressure and creepages scaled by lambda
+    scale the solution by lambda (Coulomb's law and the linear slip are both homogeneous).
+    After two solves through one workspace, a third with both scaled by 1.3 starts from the
+    last solution scaled (the predictor fits the data divided by their load) and is accepted
+    at the first step, where the same solve started from the unscaled last solution needs
+    several iterations; its tractions equal 1.3 times the last solution's to the tolerance."""
+    s = ExactSolver(E=E, nu=NU)
+    a, b, fn, lam = 6e-3, 4e-3, 60e3, 1.3
+    g = Grid.around_ellipse(a, b, 20, 20, 0.1)
+    pn = s.solve_normal(g, s.hertz_gap(g, a, b, fn), fn=fn).pn
+    c1 = np.array([4e-4, -2e-4, 0.3])
+    c2 = c1 * np.array([1.05, 0.9, 1.1])
+    kw = dict(mu=0.3, tol=1e-8)
+    r = s.solve_tangential(g, pn, *c1, **kw)
+    r = s.solve_tangential(g, pn, *c2, init=r, **kw)
+    px2, py2 = r.px.copy(), r.py.copy()
+    seq = s.solve_tangential(g, lam * pn, *(lam * c2), init=r, **kw)
+    plain = s.solve_tangential(g, lam * pn, *(lam * c2), init=(px2, py2), **kw)
+    assert seq.converged and seq.iterations == 0 < 4 <= plain.iterations
+    scale = lam * np.abs(px2 + 1j * py2).max()
+    assert np.abs(seq.px - lam * px2).max() <= 1e-8 * scale
+    assert np.abs(seq.py - lam * py2).max() <= 1e-8 * scale
+
+
 def test_vectorised_march_equals_element_by_element_march():
     """The row-vectorised march (gathered slip elements, fixed Newton steps, fallback) against
     a plain element-by-element sweep with ``local_solve`` (the definition in its docstring), on

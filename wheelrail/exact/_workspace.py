@@ -129,17 +129,34 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
     is nearly a combination of the more recent ones is dropped); if that explains the change
     (squared residual <= ``_PRED_RES`` of its square, coefficients <= ``_PRED_CMAX`` in size)
     the same combination of the solutions is written to ``px, py`` (before the projection onto
-    the bound). Returns whether it was."""
+    the bound). Returns whether it was. Each solve's data and solution enter divided by its
+    :func:`_data_scale`, the result is scaled to the new data's: TANG is homogeneous of degree
+    one (data scaled by ``lambda``, solution scaled by ``lambda``), so a change of load alone is
+    predicted exactly; at a fixed bound the fit is the unnormalised one."""
     n = 2 * nc
     nd = 3 * nc
     Dh = W[3 * head]
     Gh = W[3 * head + 1]
+    # the problem is homogeneous of degree one in its data (w / cs, g): fit and combine the
+    # solves normalised by their bound's sum (1 without a bound), rescale the result
+    sh = _data_scale(Gh, nc)
+    snew = _data_scale(dv[n:], nc)
     r = np.empty(nd)
     for t in range(n):
-        r[t] = dv[t] - Dh[t]
+        r[t] = dv[t] / snew - Dh[t] / sh
     for t in range(nc):
-        r[n + t] = dv[n + t] - Gh[t]
+        r[n + t] = dv[n + t] / snew - Gh[t] / sh
     rr = _dot(r, r, nd)
+    dd = 0.0
+    for t in range(nd):
+        dd += (dv[t] / snew) ** 2
+    if rr <= 1e-20 * dd and snew != sh:
+        # the last solve's data scaled (to rounding): its solution scaled (homogeneity)
+        Sh = W[3 * head + 2]
+        for t in range(nc):
+            px[ii[t], jj[t]] = Sh[t] / sh * snew
+            py[ii[t], jj[t]] = Sh[nc + t] / sh * snew
+        return True
     if not (rr > 0.0 and math.isfinite(rr)):
         return False
     k = nsol - 1
@@ -147,16 +164,18 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
     R = np.zeros((k, k))
     rhs = np.zeros(k)
     slots = np.empty(k, dtype=np.int64)
+    scl = np.empty(k)
     nk = 0
     for c in range(k):
         sl = (head - 1 - c) % PRED_SOLVES
         Dc = W[3 * sl]
         Gc = W[3 * sl + 1]
+        sc = _data_scale(Gc, nc)
         v = Q[nk]
         for t in range(n):
-            v[t] = Dc[t] - Dh[t]
+            v[t] = Dc[t] / sc - Dh[t] / sh
         for t in range(nc):
-            v[n + t] = Gc[t] - Gh[t]
+            v[n + t] = Gc[t] / sc - Gh[t] / sh
         n0 = math.sqrt(_dot(v, v, nd))
         for a_ in range(nk):
             h = _dot(Q[a_], v, nd)
@@ -170,6 +189,7 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
             R[nk, nk] = nv
             rhs[nk] = _dot(v, r, nd)
             slots[nk] = sl
+            scl[nk] = sc
             nk += 1
     if nk == 0:
         return False
@@ -190,15 +210,26 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
     for t in range(nc):
         i = ii[t]
         j = jj[t]
-        ux = Sh[t]
-        uy = Sh[nc + t]
+        ux = Sh[t] / sh
+        uy = Sh[nc + t] / sh
         for a_ in range(nk):
             Sc = W[3 * slots[a_] + 2]
-            ux += cf[a_] * (Sc[t] - Sh[t])
-            uy += cf[a_] * (Sc[nc + t] - Sh[nc + t])
-        px[i, j] = ux
-        py[i, j] = uy
+            sc = scl[a_]
+            ux += cf[a_] * (Sc[t] / sc - Sh[t] / sh)
+            uy += cf[a_] * (Sc[nc + t] / sc - Sh[nc + t] / sh)
+        px[i, j] = ux * snew
+        py[i, j] = uy * snew
     return True
+
+
+@njit(cache=True)
+def _data_scale(g, nc):
+    """The sum of the bound over the contact elements (1 when there is none): the scale of a
+    solve's data and solution (TANG is homogeneous of degree one in w / cs and g)."""
+    s = 0.0
+    for t in range(nc):
+        s += g[t]
+    return s if s > 0.0 else 1.0
 
 
 @njit(cache=True, fastmath=True)
