@@ -13,7 +13,8 @@ hidden-point search), "creep forces" = the kernel with the scene's method minus 
 step); "MuJoCo" = bare stepping minus the three. The floor is what the contact evaluations
 alone (geometry + creep forces) cost: the fastest the scene could run if MuJoCo, the suspension
 and logging cost nothing. The last column runs each scene as run with method "exact-table"
-instead; the closing line the exact solver itself, 1 s of study_0.40.
+instead; the last two the exact solver itself (1 s of each scene, at its default stopping test and
+with ``exact_ftol`` 1e-4).
 """
 from __future__ import annotations
 
@@ -77,6 +78,9 @@ def _split(d, n: int = 4000) -> tuple[float, float, float]:
 #: medians. The runs go round the scenes in turn, so that a stall of the shared host (seconds at
 #: a time) takes one run of several scenes rather than every run of one.
 N_RUNS = 5
+#: the exact solver's runs: simulated seconds from the release, and its stopping tests
+EXACT_S = 1.0
+EXACT_FTOLS = (0.0, 1e-4)
 
 
 def _bare(name: str) -> tuple[float, object]:
@@ -142,13 +146,15 @@ def run() -> str:
             tables[r["scene"]].append(method_rt(r["scene"], "exact-table", SIM_S))
     for r in rows:
         r["rt_table"] = statistics.median(tables[r["scene"]])
-    # the exact solver at its default stopping test and with TANG's force-step test at 1e-4
-    # (exact_ftol), alternating
-    rt_x = {0.0: [], 1e-4: []}
+    # the exact solver, 1 s of each scene, at its default stopping test and with TANG's
+    # force-step test at 1e-4 (exact_ftol), round the scenes in turn
+    rt_x = {(r["scene"], f): [] for r in rows for f in EXACT_FTOLS}
     for _ in range(2):
-        for ftol in rt_x:
-            rt_x[ftol].append(method_rt("study_0.40", "exact", 1.0, exact_ftol=ftol))
-    rt_exact, rt_exact_f = (statistics.median(rt_x[k]) for k in (0.0, 1e-4))
+        for r in rows:
+            for ftol in EXACT_FTOLS:
+                rt_x[r["scene"], ftol].append(method_rt(r["scene"], "exact", EXACT_S, exact_ftol=ftol))
+    for r in rows:
+        r["rt_exact"] = [statistics.median(rt_x[r["scene"], f]) for f in EXACT_FTOLS]
     out = ["## The study scenes at their shipped step (`sim/scenarios/study_*.toml`)", "",
            f"Each scene's {SIM_S:g} s run as `python -m sim run` runs it (logging, health checks; "
            f"FASTSIM 20x20, one core; the median of {N_RUNS} runs, whose range the line below the "
@@ -158,12 +164,12 @@ def run() -> str:
            "",
            "| scene | dt (ms) | loaded contacts at the end | x real time, as run | x real time, bare stepping | "
            "MuJoCo (s / sim s) | suspension | geometry | creep forces | floor: contacts alone, x real time | "
-           "x real time as run, exact-table |",
-           "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+           "x real time as run, exact-table | x real time, exact (1 s) | exact, exact_ftol 1e-4 (1 s) |",
+           "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         out.append(f"| {r['scene']} | {r['dt_ms']:g} | {r['contacts']} | {r['rt_run']:.1f} | {r['rt_bare']:.1f} | "
                    f"{r['mujoco']:.3f} | {r['suspension']:.3f} | {r['geometry']:.3f} | {r['creep']:.3f} | "
-                   f"{r['rt_floor']:.1f} | {r['rt_table']:.1f} |")
+                   f"{r['rt_floor']:.1f} | {r['rt_table']:.1f} | {r['rt_exact'][0]:.2f} | {r['rt_exact'][1]:.2f} |")
     worst = min(rows, key=lambda r: r["rt_run"])
     lo = min(min(r["rt_runs"]) for r in rows)
     hi = max(max(r["rt_runs"]) for r in rows)
@@ -171,9 +177,11 @@ def run() -> str:
             f"(its {N_RUNS} runs {', '.join(f'{x:.1f}' for x in worst['rt_runs'])}; aim 20x; single "
             f"runs of all scenes {lo:.1f}-{hi:.1f}x); median over the scenes {statistics.median(r['rt_run'] for r in rows):.1f}x. "
             f"The tabulated exact theory: median {statistics.median(r['rt_table'] for r in rows):.1f}x. "
-            f"The exact solver in the loop (20x20, warm-started; study_0.40, 1 s, median of two runs "
-            f"alternating with the next): {rt_exact:.2f}x; with TANG's force-step test at 1e-4 "
-            f"(`exact_ftol`): {rt_exact_f:.2f}x."]
+            f"The exact solver in the loop (20x20, warm-started; the first {EXACT_S:g} s of each scene, "
+            f"median of two runs, round the scenes in turn): "
+            f"{min(r['rt_exact'][0] for r in rows):.2f}-{max(r['rt_exact'][0] for r in rows):.2f}x; "
+            f"with TANG's force-step test at 1e-4 (`exact_ftol`): "
+            f"{min(r['rt_exact'][1] for r in rows):.2f}-{max(r['rt_exact'][1] for r in rows):.2f}x."]
     return "\n".join(out) + "\n"
 
 

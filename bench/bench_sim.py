@@ -13,8 +13,9 @@ at one state would converge at once, so its split is taken the other way round: 
 = wall minus the FASTSIM row's MuJoCo step and geometry at the same set-up (marked †). One row
 repeats RK4 1 ms with ``exact_warm=False`` (every call from zero, as before), side by side.
 
-A replay (:func:`replay_table`) records the exact solver's calls of the first 0.6 s (20x20; 0.3 s on 40x40) of the RK4 1 ms run
-and solves them again without MuJoCo: time per call and TANG iterations by RK stage.
+A replay (:func:`replay_table`) records the exact solver's calls of the first 0.6 s (20x20; 0.3 s on 40x40) of the RK4 1 ms run,
+and of the first 0.45 s of study_0.40 at its shipped step, and solves them again without MuJoCo:
+time per call and TANG iterations by RK stage and by whether the contact's load is changing.
 
 A second table (:func:`options_table`) times MuJoCo's numerical options on the same scene, in the
 physical-link build at RK4 0.5 ms (the largest step its loops allow): each option set is applied to the built model, all sets are stepped side by side (1 s
@@ -230,11 +231,21 @@ def _replay(X, mu, G, nu, m, its):
     return s
 
 
-def _replay_row(sim_s: float, dt: float, grid: int) -> dict:
-    """Record the exact solver's calls of ``sim_s`` of the RK4 run on ``grid`` x ``grid`` and
-    replay them (median of 3): time per call, TANG iterations per call and by RK stage."""
-    scn = scenario.load(SCN).replace(method="exact", integrator="RK4", timestep=dt,
-                                     grid=(grid, grid)).validate()
+#: a call whose contact's normal load differs from its previous call's by more than this
+#: fraction (or that follows no loaded call): the replay's "load changing" calls
+LOAD_STEP = 0.01
+
+
+def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
+    """Record the exact solver's calls of ``sim_s`` of the RK4 run of scene ``path`` on ``grid`` x
+    ``grid`` (step ``dt``, None: the scene's own) and replay them (median of 3): time per call,
+    TANG iterations per call, by RK stage, and in the calls whose load changed by more than
+    ``LOAD_STEP`` since the contact's last call against the others."""
+    scn = scenario.load(path).replace(method="exact", integrator="RK4", grid=(grid, grid))
+    if dt is not None:
+        scn = scn.replace(timestep=dt)
+    scn = scn.validate()
+    dt = scn.options.timestep
     sim = runner.prepare(scn)
     m, d = sim.model, sim.data
     rec = []
@@ -268,28 +279,48 @@ def _replay_row(sim_s: float, dt: float, grid: int) -> dict:
         times.append(time.perf_counter() - t0)
     loaded = its >= 0
     ncall = int(loaded.sum())
-    return {"grid": grid, "sim_s": sim_s, "calls": ncall, "contacts": X.shape[0],
-            "us": 1e6 * statistics.median(times) / ncall, "its": float(its[loaded].mean()),
-            "stage": [float(its[:, k::4][loaded[:, k::4]].mean()) for k in range(4)]}
+    fn = X[:, :, 2]
+    prev = np.zeros_like(fn)
+    prev[:, 1:] = fn[:, :-1]
+    moving = loaded & ((prev <= 0.0) | (np.abs(fn - prev) > LOAD_STEP * fn))
+    steady = loaded & ~moving
+    return {"scene": path.stem, "dt": dt, "grid": grid, "sim_s": sim_s, "calls": ncall,
+            "contacts": X.shape[0], "us": 1e6 * statistics.median(times) / ncall,
+            "its": float(its[loaded].mean()),
+            "stage": [float(its[:, k::4][loaded[:, k::4]].mean()) for k in range(4)],
+            "moving": float(moving.sum() / ncall),
+            "its_moving": float(its[moving].mean()) if moving.any() else math.nan,
+            "its_steady": float(its[steady].mean()) if steady.any() else math.nan}
 
 
-def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3))) -> list[str]:
+#: the study scene replayed beside the cone: its profiles' contact moves between two zones
+STUDY = SCN.parent / "study_0.40.toml"
+
+
+def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float = 0.45) -> list[str]:
     """The exact solver's calls of an RK4 run, recorded and replayed without MuJoCo: time per
     call and TANG iterations by Runge-Kutta stage (the stages are what the solver's predictor
-    in ``wheelrail.exact._tangential_kernels.tang_steady_ws`` has to follow), per (grid, simulated s)."""
-    rows = [_replay_row(sim_s, dt, g) for g, sim_s in grids]
+    in ``wheelrail.exact._tangential_kernels.tang_steady_ws`` has to follow), per (grid, simulated
+    s) on the cone scene at ``dt``, and on study_0.40 at its own step for ``study_s``."""
+    rows = [_replay_row(sim_s, dt, g) for g, sim_s in grids] + [_replay_row(study_s, None, 20, STUDY)]
     out = ["\n### Exact solver calls of an RK4 run, replayed\n",
            f"The callback's exact-solver calls of the run above (RK4 {1e3 * dt:g} ms, cone 0.4, "
            f"{rows[0]['contacts']} loaded contacts; the run's first simulated seconds as in the "
-           "table), recorded and solved again "
+           "table) and of study_0.40 at its shipped step (its worn profile's contact moves between "
+           "two zones on the tread as the wheelset runs across), recorded and solved again "
            "in call order through `exact_totals_ws` (one workspace per contact, as in the "
-           "callback; no MuJoCo): the cost of the solver alone, on the run's own grid.\n",
-           "| grid | calls (simulated s) | time per call (median of 3) | TANG iterations per call | by RK stage 1 / 2 / 3 / 4 |",
-           "|---|---:|---:|---:|---|"]
+           "callback; no MuJoCo): the cost of the solver alone, on the run's own grid. "
+           f"\"Load changing\": calls whose contact's normal load differs from its last call's by "
+           f"more than {100 * LOAD_STEP:g} % (or that start a contact).\n",
+           "| scene | RK4 step (ms) | grid | calls (simulated s) | time per call (median of 3) | "
+           "TANG iterations per call | by RK stage 1 / 2 / 3 / 4 | load changing: share of calls, "
+           "iterations | other calls: iterations |",
+           "|---|---:|---|---:|---:|---:|---|---|---:|"]
     for r in rows:
-        out.append(f"| {r['grid']}x{r['grid']} | {r['calls']} ({r['sim_s']:g} s) | "
+        out.append(f"| {r['scene']} | {1e3 * r['dt']:g} | {r['grid']}x{r['grid']} | {r['calls']} ({r['sim_s']:g} s) | "
                    f"{r['us']:.0f} µs | {r['its']:.2f} | "
-                   + " / ".join(f"{v:.2f}" for v in r["stage"]) + " |")
+                   + " / ".join(f"{v:.2f}" for v in r["stage"])
+                   + f" | {100 * r['moving']:.0f} %, {r['its_moving']:.1f} | {r['its_steady']:.2f} |")
     return out
 
 
