@@ -58,13 +58,24 @@ def main() -> None:
         new[n] = section.rstrip() + f"\n\n_(section `{n}` took {time.perf_counter() - t0:.1f} s)_\n"
         print(f"bench {n}: done in {time.perf_counter() - t0:.1f} s", flush=True)
     if kept:
-        parts[1] = (f"Written by `make bench`; sections {', '.join(f'`{n}`' for n in new)} rerun on "
+        today = _rerun_today(out.read_text(), datetime.date.today().isoformat())
+        rerun = sorted(set(new) | today)
+        parts[1] = (f"Written by `make bench`; sections {', '.join(f'`{n}`' for n in rerun)} rerun on "
                     f"{datetime.date.today().isoformat()} with `python -m bench --only ...`, the others "
                     "as last written (each section's footer gives its run time).  ")
     every = sorted(set(kept) | set(new))
     parts += [new.get(n, kept.get(n)) for n in every]
     out.write_text("\n".join(parts))
     print(f"wrote {args.out}")
+
+
+def _rerun_today(text: str, today: str) -> set:
+    """The sections an earlier ``--only`` call of the same day reran (from the file's header)."""
+    for line in text.splitlines()[:4]:
+        if line.startswith("Written by `make bench`; sections ") and f" rerun on {today} " in line:
+            head = line[len("Written by `make bench`; sections "):line.index(" rerun on ")]
+            return {n.strip(" `") for n in head.split(",")}
+    return set()
 
 
 def _sections(text: str) -> dict:

@@ -12,9 +12,9 @@ hidden-point search), "creep forces" = the kernel with the scene's method minus 
 "suspension" = the force elements, each times the evaluations per simulated second (4 per RK4
 step); "MuJoCo" = bare stepping minus the three. The floor is what the contact evaluations
 alone (geometry + creep forces) cost: the fastest the scene could run if MuJoCo, the suspension
-and logging cost nothing. The last column runs each scene as run with method "exact-table"
-instead; the last two the exact solver itself (1 s of each scene, at its default stopping test and
-with ``exact_ftol`` 1e-4).
+and logging cost nothing. The third column from the end runs each scene as run with method
+"exact-table" instead; the last two the exact solver itself (the first 1 s of each scene, median of
+two runs, at its default stopping test and with ``exact_ftol`` 1e-4).
 """
 from __future__ import annotations
 

@@ -253,10 +253,12 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
     off = int(d.userdata[coupling.H_OFF_SUSP])
 
     def cb(m_, d_):   # the installed callback's work, plus a copy of the contact inputs
+        # (the table's two points and the hidden third point of every wheel)
         coupling.kernel(d_.qpos, d_.qvel, d_.qfrc_passive, d_.userdata, True)
         if off > 0:
             _susp.kernel(d_.qpos, d_.qvel, d_.qfrc_passive, d_.act, d_.userdata, off)
-        rec.append(coupling.outputs(d_.userdata)[:, :, :, :6].copy())
+        rec.append(np.concatenate((coupling.outputs(d_.userdata)[:, :, :, :6].reshape(-1, 6),
+                                   coupling.hidden_outputs(d_.userdata)[:, :, :6].reshape(-1, 6))))
 
     mujoco.set_mjcb_passive(cb)
     mujoco.set_mjcb_act_dyn(coupling._act_dyn_cb.ctypes)     # the friction states' rates
@@ -265,8 +267,8 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
     finally:
         mujoco.set_mjcb_passive(None)
         mujoco.set_mjcb_act_dyn(None)
-    R = np.array(rec)                                    # (call, w, s, k, field)
-    X = np.ascontiguousarray(np.moveaxis(R.reshape(R.shape[0], -1, 6), 1, 0))
+    R = np.array(rec)                                    # (call, contact slot, field)
+    X = np.ascontiguousarray(np.moveaxis(R, 1, 0))
     X = X[(X[:, :, 2] > 0.0).any(axis=1)]
     ud = d.userdata
     args = (float(ud[coupling.H_MU]), float(ud[coupling.H_G]), float(ud[coupling.H_NU]), grid)

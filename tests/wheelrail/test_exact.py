@@ -532,13 +532,14 @@ def test_predictor_combines_several_solves_exactly_on_the_linear_problem():
         assert getattr(seq, q) == pytest.approx(getattr(cold, q), rel=1e-7)
 
 
-def test_predictor_scales_the_last_solve_to_a_new_load():
-    """TANG is homogeneous of degree one in its data: pressure and creepages scaled by lambda
-    scale the solution by lambda (Coulomb's law and the linear slip are both homogeneous).
-    After two solves through one workspace, a third with both scaled by 1.3 starts from the
-    last solution scaled (the predictor fits the data divided by their load) and is accepted
-    at the first step, where the same solve started from the unscaled last solution needs
-    several iterations; its tractions equal 1.3 times the last solution's to the tolerance."""
+def test_predictor_scales_the_last_solve_to_scaled_data():
+    """TANG is homogeneous of degree one in its data: pressure and creepages scaled together by
+    lambda scale the solution by lambda (Coulomb's law and the linear slip are both
+    homogeneous). After two solves through one workspace, a third with both scaled by 1.3
+    starts from the last solution scaled (the predictor fits the data divided by their bound's
+    sum) and is accepted at the first step, where the same solve started from the unscaled last
+    solution needs several iterations; its tractions equal 1.3 times the last solution's to the
+    tolerance."""
     s = ExactSolver(E=E, nu=NU)
     a, b, fn, lam = 6e-3, 4e-3, 60e3, 1.3
     g = Grid.around_ellipse(a, b, 20, 20, 0.1)

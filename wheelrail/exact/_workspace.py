@@ -131,8 +131,13 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
     the same combination of the solutions is written to ``px, py`` (before the projection onto
     the bound). Returns whether it was. Each solve's data and solution enter divided by its
     :func:`_data_scale`, the result is scaled to the new data's: TANG is homogeneous of degree
-    one (data scaled by ``lambda``, solution scaled by ``lambda``), so a change of load alone is
-    predicted exactly; at a fixed bound the fit is the unnormalised one."""
+    one (w and g scaled together by ``lambda``, the solution scaled by ``lambda``), so the scale
+    of a change is predicted exactly and only the change of the normalised data is fitted
+    (first order). New data that are the last solve's scaled, to rounding, give its solution
+    scaled, without the fit's acceptance tests; at a fixed sum of the bound the fit is the
+    unnormalised one. (A change of normal load at fixed creepage is not a pure scaling on the
+    callback's grids, which follow a and b: g and the spin part of w grow as fn^(1/3), xi and
+    eta stay.)"""
     n = 2 * nc
     nd = 3 * nc
     Dh = W[3 * head]
