@@ -152,12 +152,9 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
     for t in range(nc):
         r[n + t] = dv[n + t] / snew - Gh[t] / sh
     rr = _dot(r, r, nd)
-    dd = 0.0
-    for t in range(nd):
-        dd += (dv[t] / snew) ** 2
-    if rr <= 1e-20 * dd and snew != sh:
+    Sh = W[3 * head + 2]
+    if snew != sh and rr <= 1e-20 * _dot(dv, dv, nd) / (snew * snew):
         # the last solve's data scaled (to rounding): its solution scaled (homogeneity)
-        Sh = W[3 * head + 2]
         for t in range(nc):
             px[ii[t], jj[t]] = Sh[t] / sh * snew
             py[ii[t], jj[t]] = Sh[nc + t] / sh * snew
@@ -211,17 +208,18 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
         cf[a_] = v_ / R[a_, a_]
         if not abs(cf[a_]) <= _PRED_CMAX:
             return False
-    Sh = W[3 * head + 2]
     for t in range(nc):
         i = ii[t]
         j = jj[t]
-        ux = Sh[t] / sh
-        uy = Sh[nc + t] / sh
+        hx = Sh[t] / sh
+        hy = Sh[nc + t] / sh
+        ux = hx
+        uy = hy
         for a_ in range(nk):
             Sc = W[3 * slots[a_] + 2]
             sc = scl[a_]
-            ux += cf[a_] * (Sc[t] / sc - Sh[t] / sh)
-            uy += cf[a_] * (Sc[nc + t] / sc - Sh[nc + t] / sh)
+            ux += cf[a_] * (Sc[t] / sc - hx)
+            uy += cf[a_] * (Sc[nc + t] / sc - hy)
         px[i, j] = ux * snew
         py[i, j] = uy * snew
     return True
