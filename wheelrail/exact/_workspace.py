@@ -10,6 +10,7 @@ import numpy as np
 from numba import njit
 
 from ._influence_kernels import _box_spectra
+from ._ladder import ladder_len
 
 #: entries of Bnear (component, k index, l index relative to the self element) that identify
 #: the kernel tables of a cached box spectrum (they change with the element ratio and nu)
@@ -25,11 +26,12 @@ _PRED_RES = 0.05
 _PRED_CMAX = 20.0
 #: rows of the workspace ``W``: the predictor's ring, then the last converged solve's iterate
 #: x and its product B x (its accepted tractions are the ring's newest solution), then the
-#: cached box spectra
+#: cached box spectra; after TANG's ``WS_WROWS`` rows the element-ratio ladder of
+#: :func:`wheelrail.exact._hertz_contact.exact_totals_ws` (:mod:`wheelrail.exact._ladder`)
 _R_X = 3 * PRED_SOLVES
 _R_BX = _R_X + 1
 _R_CACHE = _R_X + 2
-#: workspace sizes (:func:`workspace_shape`): int64 counters, rows of ``W``
+#: workspace sizes (:func:`workspace_shape`): int64 counters, TANG's rows of ``W``
 WS_STATE = 9
 WS_WROWS = _R_CACHE + 7
 
@@ -37,9 +39,21 @@ WS_WROWS = _R_CACHE + 7
 @njit(cache=True)
 def workspace_shape(mx, my, memory):
     """``(m, n, wrows, nstate)``: :func:`new_workspace`'s arrays are DX, DF (m, n), Mt (m, m),
-    state (nstate,) int64 and W (wrows, n), n = 2 mx my (callers that keep the workspace in
-    their own memory, e.g. the simulation's userdata, lay it out from this)."""
-    return max(memory, 1), 2 * mx * my, WS_WROWS, WS_STATE
+    state (nstate,) int64 and W (wrows, n), n = 2 mx my: TANG's :data:`WS_WROWS` rows and the
+    ladder's (callers that keep the workspace in their own memory, e.g. the simulation's
+    userdata, lay it out from this)."""
+    n = 2 * mx * my
+    return max(memory, 1), n, WS_WROWS + (ladder_len(mx, my) + n - 1) // n, WS_STATE
+
+
+@njit(cache=True)
+def ladder_of(W, mx, my):
+    """The flat ladder rows of workspace ``W`` (:mod:`wheelrail.exact._ladder`), or an empty
+    array when ``W`` has none (TANG's rows alone)."""
+    need = ladder_len(mx, my)
+    if W.shape[0] <= WS_WROWS or (W.shape[0] - WS_WROWS) * W.shape[1] < need:
+        return np.empty(0)
+    return W[WS_WROWS:].reshape((W.shape[0] - WS_WROWS) * W.shape[1])[:need]
 
 
 @njit(cache=True)
@@ -68,14 +82,28 @@ def _kernel_key(Bnear, cs, mx, my):
 
 @njit(cache=True)
 def _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W):
-    """:func:`_box_spectra`, kept in the workspace rows ``W[_R_CACHE:]`` when they are large
-    enough (header: box, FFT size and :func:`_kernel_key`; recomputed when any differs)."""
+    """:func:`_box_spectra`, kept in the workspace rows ``W[_R_CACHE:WS_WROWS]`` when they are
+    large enough (header: box, FFT size and :func:`_kernel_key`; recomputed when any differs)."""
+    data, same = box_cache(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W)
+    if data.shape[0] == 0:
+        return _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
+    if not same:
+        data[:, :, :] = _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
+    return data
+
+
+@njit(cache=True)
+def box_cache(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W):
+    """``(data, same)``: the box-spectra entry of ``W`` for kernel ``Bnear`` and this box, and
+    whether it already holds them; when not, its header is set and the caller fills ``data``
+    (complex (3, Mx, My // 2 + 1)). Empty ``data`` when the rows are too small."""
     K = My // 2 + 1
     off = _NHDR + _NKEY
     need = off + 2 * 3 * Mx * K
-    if W.shape[0] <= _R_CACHE or (W.shape[0] - _R_CACHE) * W.shape[1] < need:
-        return _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
-    flat = W[_R_CACHE:].reshape((W.shape[0] - _R_CACHE) * W.shape[1])
+    rows = min(W.shape[0], WS_WROWS)
+    if rows <= _R_CACHE or (rows - _R_CACHE) * W.shape[1] < need:
+        return np.empty((0, 1, 1), dtype=np.complex128), False
+    flat = W[_R_CACHE:rows].reshape((rows - _R_CACHE) * W.shape[1])
     hdr = np.empty(_NHDR)
     hdr[:] = 0.0
     hdr[0] = i0
@@ -92,9 +120,8 @@ def _box_spectra_cached(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W):
             same = False
     data = flat[off:need].view(np.complex128).reshape((3, Mx, K))
     if not same:
-        data[:, :, :] = _box_spectra(Bnear, mx, my, nbx, nby, Mx, My)
         flat[:_NHDR] = hdr
-    return data
+    return data, same
 
 
 @njit(cache=True)

@@ -1,0 +1,146 @@
+"""The element-ratio ladder of the time loop's exact solver (wheelrail.exact._ladder):
+interpolated tables and pressure against the tables and NORM solved at the call's own ratio.
+
+References: the direct solve of the same discrete problem (NORM to 1e-13, TANG to 1e-11), and a
+convergence study in the ladder's spacing (the even rungs form the ladder of twice the
+spacing; cubic interpolation errs as delta^4, so doubling it must multiply the error by
+about 16, and by at least 8 here, where the error is above rounding)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wheelrail.exact import _hertz_contact as HC
+from wheelrail.exact import _ladder as LD
+from wheelrail.exact import _workspace as WK
+from wheelrail.exact._influence_kernels import kernel_tables
+
+NU = 0.28
+G = 8.0e10
+MU = 0.3
+
+
+def _direct(a, b, fn, mx, my, margin):
+    """Tables and NORM at the call's own element ratio (NORM to 1e-13)."""
+    tabs = kernel_tables(mx, my, (b * mx) / (a * my), NU, False)
+    pn = np.zeros((mx, my))
+    assert HC.hertz_pressure(a, b, fn, G, NU, margin, tabs[1], pn, 1e-13)
+    return tabs[0], pn
+
+
+def _even_rungs(a, b, fn, mx, my, margin):
+    """Pressure and Bnear interpolated on the ladder of twice the spacing (its even rungs)."""
+    r = (b * mx) / (a * my)
+    u = math.log(r) / (2.0 * LD.LADDER_DELTA)
+    k = math.floor(u)
+    c = LD.stencil_weights(u - k)
+    L = np.zeros(LD.rung_len(mx, my))
+    P = np.zeros((mx, my))
+    B = 0.0
+    for t in range(LD.STENCIL):
+        assert HC._fill_rung(L, 0, 2 * (k - 1 + t), NU, mx, my, margin)
+        hdr, Bn, Pk = LD.rung_views(L, 0, mx, my)
+        P = P + c[t] * Pk
+        B = B + c[t] * Bn
+    P = np.maximum(P, 0.0)
+    dx, dy, _, _ = HC.hertz_grid(a, b, mx, my, margin)
+    return B, P * fn / (P.sum() * dx * dy)
+
+
+def _supports_differ(W, a, b, mx, my):
+    """Whether the rungs around the call's ratio differ in their contact sets."""
+    k, w, ok = LD.ladder_position(a, b, mx, my)
+    L = WK.ladder_of(W, mx, my)
+    sets = []
+    for s in range(LD.LADDER_SLOTS):
+        hdr, Bn, P = LD.rung_views(L, s, mx, my)
+        if hdr[4] == 1.0 and k - 1 <= hdr[0] <= k + 2:
+            sets.append(P > 0.0)
+    assert len(sets) == LD.STENCIL
+    return any((s != sets[0]).any() for s in sets)
+
+
+def _tang(a, b, fn, xi, eta, phi, Bnear, pn, margin):
+    mx, my = pn.shape
+    px, py = np.zeros((mx, my)), np.zeros((mx, my))
+    DX, DF, Mt, st, W = WK.new_workspace(mx, my, 20)
+    e = np.empty((0, 0), dtype=np.complex128)
+    r = HC.solve_hertz_nb(a, b, fn, xi, eta, phi, MU, G, NU, margin, Bnear, e, e, e, e, pn.copy(),
+                          px, py, DX, DF, Mt, st, W[:WK.WS_WROWS], False, 1e-11, 20000, 3.0, 20,
+                          1.0 / 6.0)
+    assert r[5]
+    return np.array([r[0], r[1], r[2] / math.sqrt(a * b)])
+
+
+@pytest.mark.parametrize("grid", [(20, 20), (16, 24)])
+def test_ladder_interpolation_converges(grid):
+    mx, my = grid
+    margin = max(0.1, 2.0 / min(mx, my))
+    rng = np.random.default_rng(7)
+    worst_p = worst_p2 = worst_f = 0.0
+    declined = 0
+    for n in range(24):
+        ratio = math.exp(rng.uniform(math.log(0.05), math.log(20.0)))
+        a = 5e-3
+        b = a * ratio
+        fn = float(np.exp(rng.uniform(math.log(1e2), math.log(2e5))))
+        Bd, pd = _direct(a, b, fn, mx, my, margin)
+        W = WK.new_workspace(mx, my, 20)[4]
+        pn = np.zeros((mx, my))
+        Bl = HC.ladder_start(W, a, b, fn, mx, my, NU, margin, pn)
+        if Bl.shape[0] == 0:
+            # declined: the stencil's rungs differ in their contact sets (a kink), pn is the
+            # interpolation, NORM's start
+            declined += 1
+            assert _supports_differ(W, a, b, mx, my), (n, ratio)
+            assert np.abs(pn - pd).max() <= 1e-2 * pd.max()
+            continue
+        B2, p2 = _even_rungs(a, b, fn, mx, my, margin)
+        ep = np.abs(pn - pd).max() / pd.max()
+        ep2 = np.abs(p2 - pd).max() / pd.max()
+        eb = np.abs(Bl - Bd).max() / np.abs(Bd).max()
+        eb2 = np.abs(B2 - Bd).max() / np.abs(Bd).max()
+        # (floor: the rungs' NORM tolerance 1e-12 and rounding)
+        assert ep <= max(ep2 / 8.0, 1e-10), (n, ratio, ep, ep2)
+        assert eb <= max(eb2 / 8.0, 1e-10), (n, ratio, eb, eb2)
+        worst_p, worst_p2 = max(worst_p, ep), max(worst_p2, ep2)
+        xi, eta = rng.normal(0.0, 1e-3, 2)
+        phi = rng.normal(0.0, 0.5)
+        fd = _tang(a, b, fn, xi, eta, phi, Bd, pd, margin)
+        fl = _tang(a, b, fn, xi, eta, phi, Bl, pn, margin)
+        worst_f = max(worst_f, np.abs(fl - fd).max() / (MU * fn))
+    # far below TANG's tolerance (forces of warm and cold solves differ by up to ~3e-7 mu fn)
+    assert worst_p <= 1e-8 and worst_f <= 1e-8, (worst_p, worst_p2, worst_f)
+    assert declined <= 6, declined
+
+
+def test_ladder_result_does_not_depend_on_what_the_cache_held():
+    """Every rung is a function of its index alone: the same call on a fresh workspace and on
+    one that has visited other ratios gives bitwise the same pressure, kernel and spectra."""
+    mx = my = 20
+    margin = 0.1
+    a, b, fn = 6e-3, 4.1e-3, 5e4
+    outs = []
+    for visits in ([], [0.3, 2.0, 0.66, 0.7, 0.69, 5.0]):
+        W = WK.new_workspace(mx, my, 20)[4]
+        pn = np.zeros((mx, my))
+        for r in visits:
+            HC.ladder_start(W, a, a * r, fn, mx, my, NU, margin, pn)
+        W[WK._R_CACHE:WK.WS_WROWS] = 0.0            # the spectra cache: forming them again
+        B = HC.ladder_start(W, a, b, fn, mx, my, NU, margin, pn)
+        outs.append((pn.copy(), B, W[WK._R_CACHE:WK.WS_WROWS].copy()))
+    for x, y in zip(outs[0], outs[1]):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_ladder_declines_what_it_cannot_serve():
+    mx = my = 20
+    pn = np.zeros((mx, my))
+    W = WK.new_workspace(mx, my, 20)[4]
+    for a, b in ((6e-3, math.nan), (6e-3, 0.0), (6e-3, -1e-3), (1e-30, 1.0)):
+        assert HC.ladder_start(W, a, b, 5e4, mx, my, NU, 0.1, pn).shape[0] == 0
+        assert not pn.any()
+    # TANG's rows alone (the stateless exact_totals): no ladder
+    assert HC.ladder_start(W[:WK.WS_WROWS], 6e-3, 4e-3, 5e4, mx, my, NU, 0.1, pn).shape[0] == 0
