@@ -2,9 +2,9 @@
 interpolated tables and pressure against the tables and NORM solved at the call's own ratio.
 
 References: the direct solve of the same discrete problem (NORM to 1e-13, TANG to 1e-11), and a
-convergence study in the ladder's spacing (the even rungs form the ladder of twice the
-spacing; cubic interpolation errs as delta^4, so doubling it must multiply the error by
-about 16, and by at least 8 here, where the error is above rounding)."""
+convergence study in the ladder's spacing (rungs solved tight; the even rungs form the ladder
+of twice the spacing; cubic interpolation errs as delta^4, so doubling it must multiply the
+error by about 16, and by at least 8 here, where the error is above rounding)."""
 from __future__ import annotations
 
 import math
@@ -30,23 +30,28 @@ def _direct(a, b, fn, mx, my, margin):
     return tabs[0], pn
 
 
-def _even_rungs(a, b, fn, mx, my, margin):
-    """Pressure and Bnear interpolated on the ladder of twice the spacing (its even rungs)."""
+def _interpolated(a, b, fn, mx, my, margin, step):
+    """Pressure and Bnear interpolated as the ladder does, on its rungs ``step`` apart (1: the
+    ladder's own spacing, 2: its even rungs, the ladder of twice the spacing), each rung solved
+    tight (NORM to 1e-13) so that only the interpolation errs; and whether those rungs differ in
+    their contact sets (a stencil the time loop declines)."""
     r = (b * mx) / (a * my)
-    u = math.log(r) / (2.0 * LD.LADDER_DELTA)
+    u = math.log(r) / (step * LD.LADDER_DELTA)
     k = math.floor(u)
     c = LD.stencil_weights(u - k)
     L = np.zeros(LD.rung_len(mx, my))
     P = np.zeros((mx, my))
     B = 0.0
+    sets = []
     for t in range(LD.STENCIL):
-        assert HC._fill_rung(L, 0, 2 * (k - 1 + t), NU, mx, my, margin)
+        assert HC._fill_rung(L, 0, step * (k - 1 + t), NU, mx, my, margin, 1e-13)
         hdr, Bn, Pk = LD.rung_views(L, 0, mx, my)
         P = P + c[t] * Pk
         B = B + c[t] * Bn
+        sets.append(Pk > 0.0)
     P = np.maximum(P, 0.0)
     dx, dy, _, _ = HC.hertz_grid(a, b, mx, my, margin)
-    return B, P * fn / (P.sum() * dx * dy)
+    return B, P * fn / (P.sum() * dx * dy), any((q != sets[0]).any() for q in sets)
 
 
 def _supports_differ(W, a, b, mx, my):
@@ -79,7 +84,7 @@ def test_ladder_interpolation_converges(grid):
     mx, my = grid
     margin = max(0.1, 2.0 / min(mx, my))
     rng = np.random.default_rng(7)
-    worst_p = worst_p2 = worst_f = 0.0
+    worst_p = worst_p1 = worst_p2 = worst_f = 0.0
     declined = 0
     for n in range(24):
         ratio = math.exp(rng.uniform(math.log(0.05), math.log(20.0)))
@@ -97,28 +102,40 @@ def test_ladder_interpolation_converges(grid):
             assert _supports_differ(W, a, b, mx, my), (n, ratio)
             assert np.abs(pn - pd).max() <= 1e-2 * pd.max()
             continue
-        B2, p2 = _even_rungs(a, b, fn, mx, my, margin)
+        # the interpolation alone, at the ladder's spacing and at twice it
+        B1, p1, kink1 = _interpolated(a, b, fn, mx, my, margin, 1)
+        B2, p2, kink2 = _interpolated(a, b, fn, mx, my, margin, 2)
+        e1, e2 = (np.abs(q - pd).max() / pd.max() for q in (p1, p2))
+        eb1, eb2 = (np.abs(q - Bd).max() / np.abs(Bd).max() for q in (B1, B2))
+        # (floors where the delta^4 law is below what the references resolve: the pressure's
+        # NORM 1e-13 and the tables' rounding, about 1e-11 of p_max; the kernel is smooth in r
+        # everywhere, the pressure where the coarse stencil spans no kink)
+        if not kink2:
+            assert e1 <= max(e2 / 8.0, 3e-11), (n, ratio, e1, e2)
+            worst_p1, worst_p2 = max(worst_p1, e1), max(worst_p2, e2)
+        assert eb1 <= max(eb2 / 8.0, 1e-11), (n, ratio, eb1, eb2)
+        assert np.abs(Bl - B1).max() <= 1e-14 * np.abs(B1).max()    # the same kernel
+        # the time loop's ladder: its rungs solved to NORM's 1e-10 from their neighbours
         ep = np.abs(pn - pd).max() / pd.max()
-        ep2 = np.abs(p2 - pd).max() / pd.max()
-        eb = np.abs(Bl - Bd).max() / np.abs(Bd).max()
-        eb2 = np.abs(B2 - Bd).max() / np.abs(Bd).max()
-        # (floor: the rungs' NORM tolerance 1e-12 and rounding)
-        assert ep <= max(ep2 / 8.0, 1e-10), (n, ratio, ep, ep2)
-        assert eb <= max(eb2 / 8.0, 1e-10), (n, ratio, eb, eb2)
-        worst_p, worst_p2 = max(worst_p, ep), max(worst_p2, ep2)
+        worst_p = max(worst_p, ep)
         xi, eta = rng.normal(0.0, 1e-3, 2)
         phi = rng.normal(0.0, 0.5)
         fd = _tang(a, b, fn, xi, eta, phi, Bd, pd, margin)
         fl = _tang(a, b, fn, xi, eta, phi, Bl, pn, margin)
         worst_f = max(worst_f, np.abs(fl - fd).max() / (MU * fn))
     # far below TANG's tolerance (forces of warm and cold solves differ by up to ~3e-7 mu fn)
-    assert worst_p <= 1e-8 and worst_f <= 1e-8, (worst_p, worst_p2, worst_f)
+    assert worst_p <= 1e-8 and worst_f <= 1e-8, (worst_p, worst_p1, worst_p2, worst_f)
+    print(f"ladder {grid}: interpolation {worst_p1:.1e} (twice the spacing {worst_p2:.1e}), the "
+          f"ladder's pressure {worst_p:.1e}, forces {worst_f:.1e} mu fn, {declined} of 24 declined")
+    # the ladder serves most ratios (each declined call costs its own tables and NORM)
     assert declined <= 6, declined
 
 
-def test_ladder_result_does_not_depend_on_what_the_cache_held():
-    """Every rung is a function of its index alone: the same call on a fresh workspace and on
-    one that has visited other ratios gives bitwise the same pressure, kernel and spectra."""
+def test_ladder_result_depends_on_what_the_cache_held_only_within_norms_tolerance():
+    """A rung is a function of its index alone to its NORM tolerance (1e-10; NORM starts from
+    the kept neighbours, so the start depends on what is kept): the same call on a fresh
+    workspace and on one that has visited other ratios gives the same kernel and spectra
+    bitwise and the same pressure within 1e-9 of its maximum."""
     mx = my = 20
     margin = 0.1
     a, b, fn = 6e-3, 4.1e-3, 5e4
@@ -131,8 +148,9 @@ def test_ladder_result_does_not_depend_on_what_the_cache_held():
         W[WK._R_CACHE:WK.WS_WROWS] = 0.0            # the spectra cache: forming them again
         B = HC.ladder_start(W, a, b, fn, mx, my, NU, margin, pn)
         outs.append((pn.copy(), B, W[WK._R_CACHE:WK.WS_WROWS].copy()))
-    for x, y in zip(outs[0], outs[1]):
-        np.testing.assert_array_equal(x, y)
+    np.testing.assert_array_equal(outs[0][1], outs[1][1])
+    np.testing.assert_array_equal(outs[0][2], outs[1][2])
+    assert np.abs(outs[0][0] - outs[1][0]).max() <= 1e-9 * outs[0][0].max()
 
 
 def test_ladder_declines_what_it_cannot_serve():
@@ -144,3 +162,33 @@ def test_ladder_declines_what_it_cannot_serve():
         assert not pn.any()
     # TANG's rows alone (the stateless exact_totals): no ladder
     assert HC.ladder_start(W[:WK.WS_WROWS], 6e-3, 4e-3, 5e4, mx, my, NU, 0.1, pn).shape[0] == 0
+
+
+def test_a_declined_stencil_solves_its_own_tables_and_norm():
+    """Where the stencil's rungs differ in their contact sets, exact_totals_ws forms the call's
+    own tables and solves NORM (from the interpolation): the same discrete problem as the
+    stateless exact_totals, so the same forces to TANG's tolerance (1e-6 mu fn, as the time
+    loop's other tests) and NORM's pressure to its tolerance."""
+    from wheelrail import kernels as K
+    mx = my = 20
+    margin = 0.1
+    a, fn = 6e-3, 5e4
+    W = WK.new_workspace(mx, my, 20)[4]
+    pn = np.zeros((mx, my))
+    found = None
+    for r in np.exp(np.linspace(math.log(0.5), math.log(2.0), 400)):
+        pn[:] = 0.0
+        if HC.ladder_start(W, a, a * r, fn, mx, my, NU, margin, pn).shape[0] == 0:
+            found = float(r)
+            break
+    assert found is not None, "no declined stencil in a/b 0.5-2 (the fall-back goes untested)"
+    b = a * found
+    assert _supports_differ(W, a, b, mx, my)
+    xi, eta, phi = 4e-4, -2e-4, 0.6
+    ws = (np.zeros((mx, my)), np.zeros((mx, my)), np.zeros((mx, my))) \
+        + K.new_workspace(mx, my, K.TOTALS_MEMORY)
+    got = np.array(K.exact_totals_ws(a, b, fn, xi, eta, phi, MU, G, NU, mx, my, *ws))
+    ref = np.array(K.exact_totals(a, b, fn, xi, eta, phi, MU, G, NU, mx, my))
+    assert np.abs(got - ref)[:2].max() <= 1e-6 * MU * fn
+    Bd, pd = _direct(a, b, fn, mx, my, margin)
+    assert np.abs(ws[0] - pd).max() <= 1e-6 * pd.max()

@@ -10,8 +10,8 @@ from numba import njit
 
 from .._hertz_kernels import curvatures as hertz_curvatures
 from ._influence_kernels import _box_spectra, kernel_tables
-from ._ladder import (STENCIL, combine_into, find_rung, ladder_position, mark_rung,
-                      rung_ratio, rung_spectra, rung_views, stencil_weights)
+from ._ladder import (STENCIL, combine_into, extrapolated_pressure, find_rung, ladder_position,
+                      mark_rung, rung_ratio, rung_spectra, rung_views, stencil_weights)
 from ._normal_kernels import norm_solve
 from ._tangential_kernels import _fft_box, tang_steady_ws
 from ._workspace import WS_WROWS, _contact_list, box_cache, ladder_of, new_workspace
@@ -111,22 +111,27 @@ def hertz_pressure(a, b, fn, G, nu, margin, An_hat, pn, tol):
     return errn <= tol
 
 
-#: NORM's tolerance for a rung of the element-ratio ladder (solved once, kept)
-RUNG_NORM_TOL = 1e-12
+#: NORM's tolerance for a rung of the element-ratio ladder (solved once, kept; Polonsky & Keer's
+#: relative pressure change, at the ladder's interpolation error of about 1e-10)
+RUNG_NORM_TOL = 1e-10
 
 
 @njit(cache=True)
-def _fill_rung(L, s, k, nu, mx, my, margin):
+def _fill_rung(L, s, k, nu, mx, my, margin, tol=RUNG_NORM_TOL):
     """Solve rung ``k`` of the ladder into slot ``s``: the kernel tables for its element ratio
     and the unit problem's pressure ``P = pn a b / fn`` (a = 1, fn = 1, G = 1: ``P`` depends on
-    the ratio alone). Returns whether NORM converged (else the slot stays empty)."""
+    the ratio alone; NORM to ``tol`` from the neighbours' pressures extrapolated,
+    :func:`wheelrail.exact._ladder.extrapolated_pressure`). Returns whether NORM converged (else
+    the slot stays empty)."""
     r = rung_ratio(k)
     tabs = kernel_tables(mx, my, r, nu, False)
     hdr, Bn, P = rung_views(L, s, mx, my)
     Bn[:, :, :] = tabs[0]
+    # NORM's start: the kept neighbours extrapolated, else (all zeros) Hertz's pressure
     P[:, :] = 0.0
+    extrapolated_pressure(L, k, nu, mx, my, P)
     b = r * my / mx
-    if not hertz_pressure(1.0, b, 1.0, 1.0, nu, margin, tabs[1], P, RUNG_NORM_TOL):
+    if not hertz_pressure(1.0, b, 1.0, 1.0, nu, margin, tabs[1], P, tol):
         return False
     P *= b
     mark_rung(L, s, k, nu, mx, my)

@@ -12,9 +12,10 @@ alone. Both are smooth in ``r``: cubic Lagrange interpolation in ``log r`` on ru
 :data:`LADDER_DELTA` apart (continuous: it passes through every rung) errs by
 ``O(delta^4)``: at 0.02 the pressure by about 1e-10 of its maximum and the forces by about
 1e-9 mu fn, far below TANG's tolerance (test ``test_ladder_interpolation_converges``, a
-convergence study in delta). Each rung is solved once (NORM to 1e-12) and is a function of
-its index, ``nu`` and the grid alone, so the cache changes the time of a call, never its
-result.
+convergence study in delta). Each rung is solved once, NORM to 1e-10 from the pressures of
+the rungs kept next to it extrapolated (about 5 conjugate-gradient steps instead of about 22
+from Hertz's pressure): a function of its index, ``nu`` and the grid to that tolerance, so what
+the cache holds changes the time of a call, and its result by no more than NORM's tolerance.
 
 Layout: :data:`LADDER_SLOTS` rungs after the TANG workspace rows (``W[WS_WROWS:]``, flat),
 each :func:`rung_len` doubles: a header (index, nu, mx, my, valid; the box of its spectra),
@@ -118,7 +119,7 @@ def find_rung(L, k, k0, nu, mx, my):
     stencil ``k0 .. k0 + STENCIL - 1``."""
     best = -1
     far = -1.0
-    for s in range(LADDER_SLOTS):
+    for s in range(_nslots(L, mx, my)):
         hdr, Bn, P = rung_views(L, s, mx, my)
         valid = hdr[4] == 1.0 and hdr[1] == nu and hdr[2] == mx and hdr[3] == my
         if valid and hdr[0] == k:
@@ -168,6 +169,62 @@ def rung_spectra(L, s, mx, my, nbx, nby, Mx, My):
         hdr[8] = Mx
         hdr[9] = My
     return data
+
+
+@njit(cache=True)
+def _nslots(L, mx, my):
+    """Rung slots the flat ladder ``L`` holds (:data:`LADDER_SLOTS` at most)."""
+    return min(LADDER_SLOTS, L.shape[0] // rung_len(mx, my))
+
+
+@njit(cache=True)
+def _find(L, k, nu, mx, my):
+    """The slot holding rung ``k`` for ``nu`` and this grid, or -1."""
+    for s in range(_nslots(L, mx, my)):
+        hdr, Bn, P = rung_views(L, s, mx, my)
+        if hdr[4] == 1.0 and hdr[0] == k and hdr[1] == nu and hdr[2] == mx and hdr[3] == my:
+            return s
+    return -1
+
+
+@njit(cache=True)
+def extrapolated_pressure(L, k, nu, mx, my, out):
+    """NORM's start for rung ``k``: the pressures of the kept rungs next to it on one side (up
+    to four consecutive, k - 1, k - 2, ... or k + 1, k + 2, ...; the side with more)
+    extrapolated by the polynomial through them, cut at zero, into ``out``. Returns how many
+    it used (0: none kept, ``out`` untouched)."""
+    best = 0
+    side = 1
+    for d in (-1, 1):
+        n = 0
+        while n < 4 and _find(L, k + d * (n + 1), nu, mx, my) >= 0:
+            n += 1
+        if n > best:
+            best = n
+            side = d
+    if best == 0:
+        return 0
+    # the polynomial through nodes 1..n evaluated at 0: weight (-1)^(j+1) C(n, j) at node j
+    w = np.zeros(4)
+    if best == 1:
+        w[0] = 1.0
+    elif best == 2:
+        w[0], w[1] = 2.0, -1.0
+    elif best == 3:
+        w[0], w[1], w[2] = 3.0, -3.0, 1.0
+    else:
+        w[0], w[1], w[2], w[3] = 4.0, -6.0, 4.0, -1.0
+    out[:, :] = 0.0
+    for j in range(best):
+        hdr, Bn, P = rung_views(L, _find(L, k + side * (j + 1), nu, mx, my), mx, my)
+        for i in range(mx):
+            for l in range(my):
+                out[i, l] += w[j] * P[i, l]
+    for i in range(mx):
+        for l in range(my):
+            if out[i, l] < 0.0:
+                out[i, l] = 0.0
+    return best
 
 
 @njit(cache=True)
