@@ -281,6 +281,7 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
         times.append(time.perf_counter() - t0)
     loaded = its >= 0
     ncall = int(loaded.sum())
+    fixed, per_it = _split_per_call(X, *args)
     fn = X[:, :, 2]
     prev = np.zeros_like(fn)
     prev[:, 1:] = fn[:, :-1]
@@ -292,7 +293,34 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
             "stage": [float(its[:, k::4][loaded[:, k::4]].mean()) for k in range(4)],
             "moving": float(moving.sum() / ncall),
             "its_moving": float(its[moving].mean()) if moving.any() else math.nan,
-            "its_steady": float(its[steady].mean()) if steady.any() else math.nan}
+            "its_steady": float(its[steady].mean()) if steady.any() else math.nan,
+            "fixed_us": fixed, "per_it_us": per_it}
+
+
+def _split_per_call(X, mu, G, nu, m):
+    """``(fixed, per_iteration)`` µs of a call: the calls replayed once more, each timed on its
+    own from Python (about 1 µs of dispatch each), the least-squares line of time against TANG
+    iterations over the calls below the 95th percentile of time (host stalls dropped)."""
+    nc, n, _ = X.shape
+    ws = [(np.zeros((m, m)), np.zeros((m, m)), np.zeros((m, m)))
+          + _xk.new_workspace(m, m, _xk.TOTALS_MEMORY) for _ in range(nc)]
+    f = _xk.exact_totals_ws
+    T, I = [], []
+    for t in range(n):
+        for c in range(nc):
+            x = X[c, t]
+            if x[2] <= 0.0:
+                f(x[0], x[1], x[2], x[3], x[4], x[5], mu, G, nu, m, m, *ws[c])
+                continue
+            t0 = time.perf_counter_ns()
+            f(x[0], x[1], x[2], x[3], x[4], x[5], mu, G, nu, m, m, *ws[c])
+            T.append(time.perf_counter_ns() - t0)
+            I.append(ws[c][6][8])
+    T = np.array(T) * 1e-3
+    keep = T <= np.percentile(T, 95)
+    A = np.vstack([np.ones(int(keep.sum())), np.array(I, dtype=float)[keep]]).T
+    c0, c1 = np.linalg.lstsq(A, T[keep], rcond=None)[0]
+    return float(c0), float(c1)
 
 
 #: the study scene replayed beside the cone: its profiles' contact moves between two zones
@@ -314,13 +342,16 @@ def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float 
            "callback; no MuJoCo): the cost of the solver alone, on the run's own grid. "
            f"\"Load changing\": calls whose contact's normal load differs from its last call's by "
            f"more than {100 * LOAD_STEP:g} % (or that start a contact).\n",
+           "\"Per call\": each call timed on its own (from Python), the least-squares line of "
+           "its time against its TANG iterations (the calls below the 95th percentile of time).\n",
            "| scene | RK4 step (ms) | grid | calls (simulated s) | time per call (median of 3) | "
+           "per call: fixed + per TANG iteration | "
            "TANG iterations per call | by RK stage 1 / 2 / 3 / 4 | load changing: share of calls, "
            "iterations | other calls: iterations |",
-           "|---|---:|---|---:|---:|---:|---|---|---:|"]
+           "|---|---:|---|---:|---:|---|---:|---|---|---:|"]
     for r in rows:
         out.append(f"| {r['scene']} | {1e3 * r['dt']:g} | {r['grid']}x{r['grid']} | {r['calls']} ({r['sim_s']:g} s) | "
-                   f"{r['us']:.0f} µs | {r['its']:.2f} | "
+                   f"{r['us']:.0f} µs | {r['fixed_us']:.0f} + {r['per_it_us']:.0f} µs | {r['its']:.2f} | "
                    + " / ".join(f"{v:.2f}" for v in r["stage"])
                    + f" | {100 * r['moving']:.0f} %, {r['its_moving']:.1f} | {r['its_steady']:.2f} |")
     return out

@@ -14,6 +14,8 @@ import pytest
 
 from wheelrail.exact import _hertz_contact as HC
 from wheelrail.exact import _ladder as LD
+from wheelrail.exact import _influence_kernels as IK
+from wheelrail.exact import _tangential_kernels as TK
 from wheelrail.exact import _workspace as WK
 from wheelrail.exact._influence_kernels import kernel_tables
 
@@ -103,7 +105,7 @@ def test_ladder_interpolation_converges(grid):
             assert np.abs(pn - pd).max() <= 1e-2 * pd.max()
             continue
         # the interpolation alone, at the ladder's spacing and at twice it
-        B1, p1, kink1 = _interpolated(a, b, fn, mx, my, margin, 1)
+        B1, p1, _ = _interpolated(a, b, fn, mx, my, margin, 1)
         B2, p2, kink2 = _interpolated(a, b, fn, mx, my, margin, 2)
         e1, e2 = (np.abs(q - pd).max() / pd.max() for q in (p1, p2))
         eb1, eb2 = (np.abs(q - Bd).max() / np.abs(Bd).max() for q in (B1, B2))
@@ -115,16 +117,24 @@ def test_ladder_interpolation_converges(grid):
             worst_p1, worst_p2 = max(worst_p1, e1), max(worst_p2, e2)
         assert eb1 <= max(eb2 / 8.0, 1e-11), (n, ratio, eb1, eb2)
         assert np.abs(Bl - B1).max() <= 1e-14 * np.abs(B1).max()    # the same kernel
-        # the time loop's ladder: its rungs solved to NORM's 1e-10 from their neighbours
+        # the time loop's ladder: its rungs solved to NORM's 1e-10 from their neighbours, and
+        # the box spectra it left in W's cache for TANG: those of its kernel, found as current
         ep = np.abs(pn - pd).max() / pd.max()
+        ii, jj, _ = WK._contact_list(pn > 0.0)
+        box = TK._fft_box(ii, jj, mx, my, False)[:6]
+        data, same = WK.box_cache(Bl, mx, my, *box, W)
+        assert same
+        ref = IK._box_spectra(Bl, mx, my, *box[2:])
+        assert np.abs(data - ref).max() <= 1e-12 * np.abs(ref).max()
         worst_p = max(worst_p, ep)
         xi, eta = rng.normal(0.0, 1e-3, 2)
         phi = rng.normal(0.0, 0.5)
         fd = _tang(a, b, fn, xi, eta, phi, Bd, pd, margin)
         fl = _tang(a, b, fn, xi, eta, phi, Bl, pn, margin)
         worst_f = max(worst_f, np.abs(fl - fd).max() / (MU * fn))
-    # far below TANG's tolerance (forces of warm and cold solves differ by up to ~3e-7 mu fn)
-    assert worst_p <= 1e-8 and worst_f <= 1e-8, (worst_p, worst_p1, worst_p2, worst_f)
+    # far below TANG's tolerance (forces of warm and cold solves differ by up to ~3e-7 mu fn);
+    # the bounds of the docs (docs/validation/exact.md, "In the time loop")
+    assert worst_p <= 2e-9 and worst_f <= 1e-9, (worst_p, worst_p1, worst_p2, worst_f)
     print(f"ladder {grid}: interpolation {worst_p1:.1e} (twice the spacing {worst_p2:.1e}), the "
           f"ladder's pressure {worst_p:.1e}, forces {worst_f:.1e} mu fn, {declined} of 24 declined")
     # the ladder serves most ratios (each declined call costs its own tables and NORM)
@@ -132,15 +142,16 @@ def test_ladder_interpolation_converges(grid):
 
 
 def test_ladder_result_depends_on_what_the_cache_held_only_within_norms_tolerance():
-    """A rung is a function of its index alone to its NORM tolerance (1e-10; NORM starts from
-    the kept neighbours, so the start depends on what is kept): the same call on a fresh
-    workspace and on one that has visited other ratios gives the same kernel and spectra
-    bitwise and the same pressure within 1e-9 of its maximum."""
+    """A rung is a function of its index alone to a few times its NORM tolerance (1e-10; NORM
+    starts from the kept neighbours, so the start depends on what is kept): the same call on a
+    fresh workspace and on one that has visited nearby ratios (other neighbours kept, so other
+    starts) gives the same kernel and spectra bitwise and the same pressure within 1e-9 of its
+    maximum, though not bitwise."""
     mx = my = 20
     margin = 0.1
     a, b, fn = 6e-3, 4.1e-3, 5e4
     outs = []
-    for visits in ([], [0.3, 2.0, 0.66, 0.7, 0.69, 5.0]):
+    for visits in ([], [0.3, 2.0, 0.66, 0.7, 0.69]):
         W = WK.new_workspace(mx, my, 20)[4]
         pn = np.zeros((mx, my))
         for r in visits:
@@ -150,16 +161,25 @@ def test_ladder_result_depends_on_what_the_cache_held_only_within_norms_toleranc
         outs.append((pn.copy(), B, W[WK._R_CACHE:WK.WS_WROWS].copy()))
     np.testing.assert_array_equal(outs[0][1], outs[1][1])
     np.testing.assert_array_equal(outs[0][2], outs[1][2])
-    assert np.abs(outs[0][0] - outs[1][0]).max() <= 1e-9 * outs[0][0].max()
+    d = np.abs(outs[0][0] - outs[1][0]).max()
+    assert 0.0 < d <= 1e-9 * outs[0][0].max()
 
 
 def test_ladder_declines_what_it_cannot_serve():
     mx = my = 20
     pn = np.zeros((mx, my))
     W = WK.new_workspace(mx, my, 20)[4]
-    for a, b in ((6e-3, math.nan), (6e-3, 0.0), (6e-3, -1e-3), (1e-30, 1.0)):
-        assert HC.ladder_start(W, a, b, 5e4, mx, my, NU, 0.1, pn).shape[0] == 0
+    for a, b, fn in ((6e-3, math.nan, 5e4), (6e-3, 0.0, 5e4), (6e-3, -1e-3, 5e4),
+                     (1e-30, 1.0, 5e4), (6e-3, 4e-3, math.nan), (6e-3, 4e-3, math.inf)):
+        assert HC.ladder_start(W, a, b, fn, mx, my, NU, 0.1, pn).shape[0] == 0
         assert not pn.any()
+    # a non-finite load is an error (NaN forces), never zeros or a finite guess
+    from wheelrail import kernels as K
+    ws = (np.zeros((mx, my)), np.zeros((mx, my)), np.zeros((mx, my))) \
+        + K.new_workspace(mx, my, K.TOTALS_MEMORY)
+    for fn in (math.nan, math.inf):
+        assert np.isnan(K.exact_totals_ws(6e-3, 4e-3, fn, 1e-3, 0.0, 0.1, MU, G, NU, mx, my,
+                                          *ws)).all()
     # TANG's rows alone (the stateless exact_totals): no ladder
     assert HC.ladder_start(W[:WK.WS_WROWS], 6e-3, 4e-3, 5e4, mx, my, NU, 0.1, pn).shape[0] == 0
 
@@ -184,6 +204,9 @@ def test_a_declined_stencil_solves_its_own_tables_and_norm():
     assert found is not None, "no declined stencil in a/b 0.5-2 (the fall-back goes untested)"
     b = a * found
     assert _supports_differ(W, a, b, mx, my)
+    # on a fresh workspace too (the call below declines)
+    W2 = WK.new_workspace(mx, my, 20)[4]
+    assert HC.ladder_start(W2, a, b, fn, mx, my, NU, margin, pn).shape[0] == 0
     xi, eta, phi = 4e-4, -2e-4, 0.6
     ws = (np.zeros((mx, my)), np.zeros((mx, my)), np.zeros((mx, my))) \
         + K.new_workspace(mx, my, K.TOTALS_MEMORY)

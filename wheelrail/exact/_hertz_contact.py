@@ -14,7 +14,7 @@ from ._ladder import (STENCIL, combine_into, extrapolated_pressure, find_rung, l
                       mark_rung, rung_ratio, rung_spectra, rung_views, stencil_weights)
 from ._normal_kernels import norm_solve
 from ._tangential_kernels import _fft_box, tang_steady_ws
-from ._workspace import WS_WROWS, _contact_list, box_cache, ladder_of, new_workspace
+from ._workspace import _contact_list, box_cache, ladder_of, new_workspace
 
 #: Anderson memory of :func:`exact_totals` and :func:`exact_totals_ws`
 TOTALS_MEMORY = 20
@@ -122,7 +122,7 @@ def _fill_rung(L, s, k, nu, mx, my, margin, tol=RUNG_NORM_TOL):
     and the unit problem's pressure ``P = pn a b / fn`` (a = 1, fn = 1, G = 1: ``P`` depends on
     the ratio alone; NORM to ``tol`` from the neighbours' pressures extrapolated,
     :func:`wheelrail.exact._ladder.extrapolated_pressure`). Returns whether NORM converged (else
-    the slot stays empty)."""
+    the slot records the rung as failed, so that the calls that need it decline at once)."""
     r = rung_ratio(k)
     tabs = kernel_tables(mx, my, r, nu, False)
     hdr, Bn, P = rung_views(L, s, mx, my)
@@ -132,6 +132,7 @@ def _fill_rung(L, s, k, nu, mx, my, margin, tol=RUNG_NORM_TOL):
     extrapolated_pressure(L, k, nu, mx, my, P)
     b = r * my / mx
     if not hertz_pressure(1.0, b, 1.0, 1.0, nu, margin, tabs[1], P, tol):
+        mark_rung(L, s, k, nu, mx, my, -1.0)     # remembered: not solved again
         return False
     P *= b
     mark_rung(L, s, k, nu, mx, my)
@@ -159,8 +160,10 @@ def ladder_start(W, a, b, fn, mx, my, nu, margin, pn):
         return none
     sl = np.empty(STENCIL, dtype=np.int64)
     for t in range(STENCIL):
-        s, have = find_rung(L, k - 1 + t, k - 1, nu, mx, my)
-        if not have and not _fill_rung(L, s, k - 1 + t, nu, mx, my, margin):
+        s, state = find_rung(L, k - 1 + t, k - 1, nu, mx, my)
+        if s < 0 or state == -1:
+            return none                    # no slot to spare, or the rung's NORM failed before
+        if state == 0 and not _fill_rung(L, s, k - 1 + t, nu, mx, my, margin):
             return none
         sl[t] = s
     c = stencil_weights(w)
@@ -183,10 +186,11 @@ def ladder_start(W, a, b, fn, mx, my, nu, margin, pn):
                 pn[i, j] = 0.0
             tot += pn[i, j]
     dx, dy, x0, y0 = hertz_grid(a, b, mx, my, margin)
-    if not tot > 0.0:
+    scale = fn / (tot * dx * dy)
+    if not (scale > 0.0 and math.isfinite(scale)):
         pn[:, :] = 0.0
         return none
-    pn *= fn / (tot * dx * dy)
+    pn *= scale
     if not smooth:
         return none
     Bnear = np.empty(B0.shape)
@@ -226,10 +230,10 @@ def exact_totals(a, b, fn, xi, eta, phi, mu, G, nu, mx, my):
     pn = np.zeros((mx, my))
     px = np.zeros((mx, my))
     py = np.zeros((mx, my))
-    DX, DF, Mt, state, W = new_workspace(mx, my, TOTALS_MEMORY)
+    DX, DF, Mt, state, W = new_workspace(mx, my, TOTALS_MEMORY, False)
     # TANG's rows alone: no ladder (one call solves NORM on its own tables)
     return exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, DF, Mt,
-                           state, W[:WS_WROWS])
+                           state, W)
 
 
 @njit(cache=True)
@@ -250,9 +254,10 @@ def exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, D
     tables and the pressure come from the element-ratio ladder in ``W``'s last rows
     (:func:`ladder_start`, :mod:`wheelrail.exact._ladder`: NORM's discrete solution is
     ``fn / (a b)`` times a function of the element ratio alone, solved once per rung and
-    interpolated, within about 1e-10 of the pressure's maximum); where the ladder declines (a
-    kink, off its range) the call forms its own tables and NORM starts from the ladder's
-    interpolation or the last pressure scaled to ``fn``. TANG starts from the last tractions
+    interpolated, within about 1e-9 of the pressure's maximum); where the ladder declines (a
+    kink, a ratio off its range, a rung whose NORM failed, ``W`` without ladder rows) the call
+    forms its own tables and NORM starts from the ladder's interpolation or the last pressure
+    scaled to ``fn``. TANG starts from the last tractions
     with the kept Anderson pairs and the multi-secant predictor of :func:`tang_steady_ws`. All
     zeros = no history: a cold start of TANG. The result is the discrete solution to the
     solver's tolerance whatever the start (TANG max step 1e-6 of max |p|: the forces of a warm
@@ -260,11 +265,14 @@ def exact_totals_ws(a, b, fn, xi, eta, phi, mu, G, nu, mx, my, pn, px, py, DX, D
     bit-identical to a cold solve or to :func:`exact_totals` (its own tables and NORM). A
     warm start that does not converge is retried cold; NaN forces (and a cleared workspace,
     the ladder kept) only when the cold solve fails too.
-    ``fn <= 0`` (no contact) gives zeros and clears the workspace.
+    ``fn <= 0`` (no contact) gives zeros and clears the workspace, a non-finite ``fn`` NaN.
     ``ftol`` > 0 adds TANG's force-step stopping test (:func:`tang_steady_ws`: stop also when
     the step's force change is <= ftol mu fn; BENCHMARKS.md, exact theory, its force errors):
     fewer iterations for a bounded force error; 0 (the default) keeps the max-step test alone.
     """
+    if not math.isfinite(fn):
+        _clear(pn, px, py, state)
+        return np.nan, np.nan, np.nan
     if fn <= 0.0:
         _clear(pn, px, py, state)
         return 0.0, 0.0, 0.0

@@ -33,8 +33,9 @@ def kernel_tables(mx, my, ratio, nu, grid_spectra=True):
     ``grid_spectra`` False: the three slip spectra on the doubled grid are not formed (returned
     with shape (0, 0)); :func:`tang_steady_ws` then forms the spectra it uses from ``Bnear`` (the
     contact box's, as usual, or the whole grid's when the box saves little) in its workspace.
-    For callers that rebuild the tables every call (:func:`exact_totals_ws`: the element ratio
-    follows a / b, which changes with every time step): three FFTs of the doubled grid fewer.
+    For callers that build tables for many element ratios (the rungs of
+    :func:`exact_totals_ws`'s ladder, and its calls the ladder declines): three FFTs of the
+    doubled grid fewer.
     """
     A = offset_tables(mx, my, 1.0, ratio, nu, 1.0)
     Mx = 2 * mx

@@ -10,12 +10,14 @@ Contact Mechanics, 1985, sec. 4.2: the influence coefficients of dx x dy rectang
 as ``fn / (E* a^3)``). The slip kernel ``Bnear`` (G = 1, dx = 1) is a function of ``r`` and nu
 alone. Both are smooth in ``r``: cubic Lagrange interpolation in ``log r`` on rungs
 :data:`LADDER_DELTA` apart (continuous: it passes through every rung) errs by
-``O(delta^4)``: at 0.02 the pressure by about 1e-10 of its maximum and the forces by about
-1e-9 mu fn, far below TANG's tolerance (test ``test_ladder_interpolation_converges``, a
-convergence study in delta). Each rung is solved once, NORM to 1e-10 from the pressures of
-the rungs kept next to it extrapolated (about 5 conjugate-gradient steps instead of about 22
-from Hertz's pressure): a function of its index, ``nu`` and the grid to that tolerance, so what
-the cache holds changes the time of a call, and its result by no more than NORM's tolerance.
+``O(delta^4)``: at 0.02 the pressure by about 1e-10 of its maximum (test
+``test_ladder_interpolation_converges``, a convergence study in delta). Each rung is solved
+once, NORM to 1e-10 from the pressures of the rungs kept next to it extrapolated (about 5
+conjugate-gradient steps instead of about 22 from Hertz's pressure): a function of its index,
+``nu`` and the grid to a few times that tolerance. The ladder's pressure is within 1e-9 of
+the pressure solved at the call's own ratio, its forces within 1e-9 mu fn, far below TANG's
+tolerance, and what the cache holds changes the time of a call and its pressure by no more
+than about 5e-10 of its maximum.
 
 Layout: :data:`LADDER_SLOTS` rungs after the TANG workspace rows (``W[WS_WROWS:]``, flat),
 each :func:`rung_len` doubles: a header (index, nu, mx, my, valid; the box of its spectra),
@@ -113,37 +115,40 @@ def rung_ratio(k):
 
 @njit(cache=True)
 def find_rung(L, k, k0, nu, mx, my):
-    """``(slot, filled)``: the slot holding rung ``k`` for ``nu`` and this grid (``filled``
-    True), else the slot to fill with it (``filled`` False; its header is cleared): an empty
-    one, else the one whose rung lies farthest from ``k``, never one holding a rung of the
-    stencil ``k0 .. k0 + STENCIL - 1``."""
+    """``(slot, state)``: the slot holding rung ``k`` for ``nu`` and this grid (``state`` 1, or
+    -1 where its NORM failed), else the slot to fill with it (``state`` 0; its header is
+    cleared): an empty one, else the one whose rung lies farthest from ``k``, never one holding
+    a rung of the stencil ``k0 .. k0 + STENCIL - 1``; slot -1 when none is left (a ladder of
+    fewer than ``STENCIL + 1`` slots)."""
     best = -1
     far = -1.0
     for s in range(_nslots(L, mx, my)):
         hdr, Bn, P = rung_views(L, s, mx, my)
-        valid = hdr[4] == 1.0 and hdr[1] == nu and hdr[2] == mx and hdr[3] == my
+        valid = hdr[4] != 0.0 and hdr[1] == nu and hdr[2] == mx and hdr[3] == my
         if valid and hdr[0] == k:
-            return s, True
+            return s, int(hdr[4])
         if valid and k0 <= hdr[0] < k0 + STENCIL:
             continue
         d = abs(hdr[0] - k) if valid else math.inf
         if d > far:
             far = d
             best = s
-    hdr, Bn, P = rung_views(L, best, mx, my)
-    hdr[:] = 0.0
-    return best, False
+    if best >= 0:
+        hdr, Bn, P = rung_views(L, best, mx, my)
+        hdr[:] = 0.0
+    return best, 0
 
 
 @njit(cache=True)
-def mark_rung(L, s, k, nu, mx, my):
-    """Record rung ``k`` (for ``nu``, this grid) as filled in slot ``s``, its spectra not yet."""
+def mark_rung(L, s, k, nu, mx, my, state=1.0):
+    """Record rung ``k`` (for ``nu``, this grid) in slot ``s`` as filled (``state`` 1, its
+    spectra not yet) or as failed (-1)."""
     hdr, Bn, P = rung_views(L, s, mx, my)
     hdr[0] = k
     hdr[1] = nu
     hdr[2] = mx
     hdr[3] = my
-    hdr[4] = 1.0
+    hdr[4] = state
     hdr[5:] = 0.0
 
 

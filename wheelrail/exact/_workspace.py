@@ -57,11 +57,14 @@ def ladder_of(W, mx, my):
 
 
 @njit(cache=True)
-def new_workspace(mx, my, memory):
+def new_workspace(mx, my, memory, ladder=True):
     """Workspace ``(DX, DF, Mt, state, W)`` for :func:`tang_steady_ws` (Anderson pairs, their
     Gram matrix, counters, the last solves for the predictor and the stored slip, the cached
-    box spectra)."""
+    box spectra) and, with ``ladder``, the element-ratio ladder's rows of
+    :func:`wheelrail.exact._hertz_contact.exact_totals_ws` (without: TANG's rows alone)."""
     m, n, wrows, nstate = workspace_shape(mx, my, memory)
+    if not ladder:
+        wrows = WS_WROWS
     return (np.zeros((m, n)), np.zeros((m, n)), np.zeros((m, m)),
             np.zeros(nstate, dtype=np.int64), np.zeros((wrows, n)))
 

@@ -328,7 +328,7 @@ class ExactSolver:
             if ws is not None and (ws[0].shape != (max(memory, 1), 2 * pn.size)):
                 ws = None
         if ws is None:
-            ws = new_workspace(grid.mx, grid.my, memory)
+            ws = new_workspace(grid.mx, grid.my, memory, False)
         it, rel, conv, adh = tang_steady_ws(np.ascontiguousarray(Wx),
                                                np.ascontiguousarray(Wy), g, inc, bounded, px, py,
                                                Bnear, Bxx, Bxy, Byy, 1.0 / self.G, alpha, memory,
