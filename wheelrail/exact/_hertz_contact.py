@@ -146,7 +146,8 @@ def ladder_start(W, a, b, fn, mx, my, nu, margin, pn):
     set to the interpolated pressure for ``fn`` (cut at zero, where an element enters the
     contact between rungs, and scaled back to ``fn``), the interpolated ``Bnear`` returned and
     its box spectra (the box TANG will use) written into W's spectra cache. An empty array,
-    ``pn`` untouched, when ``W`` has no ladder, the ratio is off it or a rung's NORM failed;
+    ``pn`` untouched, when ``W`` has no ladder, the ratio is off it or a rung's NORM failed
+    (``pn`` zeroed when the load's scale is not finite);
     an empty array with ``pn`` set to the interpolated pressure (NORM's start) when the rungs'
     contact sets differ: an element enters the contact between them, where the pressure is
     not smooth in the ratio (a kink; the interpolation's error there is O(delta), not
