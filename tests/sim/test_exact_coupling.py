@@ -13,6 +13,8 @@ import pytest
 
 from sim import coupling, runner, scenario
 from models.two_axle import builder
+from wheelrail.exact import _ladder as _LD
+from wheelrail.exact import _workspace as _WK
 from wheelrail.kernels import exact_totals, linear_totals
 
 # single wheelset on the 0.05 cone at 36 km/h, 2 mm offset: spin |phi| ~ 0.1 1/m and creepages
@@ -194,6 +196,13 @@ def test_warm_started_callback_solves_match_cold_solves():
     for slot in range(coupling.XWS_SLOTS):
         pn, px, py, DX, DF, Mt, state, W = coupling._xws(sim.data.userdata, slot, mx, my)
         used.append(bool(pn.sum() > 0.0 and state[4] >= 1))
+        if used[-1]:
+            # its tables and pressure came from the element-ratio ladder kept in the userdata
+            # (wheelrail.exact._ladder): at least a stencil of solved rungs
+            L = _WK.ladder_of(W, mx, my)
+            assert L.size > 0
+            rungs = [_LD.rung_views(L, s, mx, my)[0] for s in range(_LD.LADDER_SLOTS)]
+            assert sum(h[4] == 1.0 for h in rungs) >= _LD.STENCIL
     assert used == [slot in (0, 3) for slot in range(coupling.XWS_SLOTS)]   # (w=0, s=0/1, k=0)
 
 
