@@ -114,6 +114,12 @@ def rung_ratio(k):
 
 
 @njit(cache=True)
+def _recorded(hdr, nu, mx, my):
+    """Whether a rung header records a rung (filled or failed) for ``nu`` and this grid."""
+    return hdr[4] != 0.0 and hdr[1] == nu and hdr[2] == mx and hdr[3] == my
+
+
+@njit(cache=True)
 def find_rung(L, k, k0, nu, mx, my):
     """``(slot, state)``: the slot holding rung ``k`` for ``nu`` and this grid (``state`` 1, or
     -1 where its NORM failed), else the slot to fill with it (``state`` 0; its header is
@@ -124,7 +130,7 @@ def find_rung(L, k, k0, nu, mx, my):
     far = -1.0
     for s in range(_nslots(L, mx, my)):
         hdr, Bn, P = rung_views(L, s, mx, my)
-        valid = hdr[4] != 0.0 and hdr[1] == nu and hdr[2] == mx and hdr[3] == my
+        valid = _recorded(hdr, nu, mx, my)
         if valid and hdr[0] == k:
             return s, int(hdr[4])
         if valid and k0 <= hdr[0] < k0 + STENCIL:
@@ -187,7 +193,7 @@ def _find(L, k, nu, mx, my):
     """The slot holding rung ``k`` for ``nu`` and this grid, or -1."""
     for s in range(_nslots(L, mx, my)):
         hdr, Bn, P = rung_views(L, s, mx, my)
-        if hdr[4] == 1.0 and hdr[0] == k and hdr[1] == nu and hdr[2] == mx and hdr[3] == my:
+        if _recorded(hdr, nu, mx, my) and hdr[0] == k and hdr[4] == 1.0:
             return s
     return -1
 
