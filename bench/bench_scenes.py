@@ -13,8 +13,9 @@ hidden-point search), "creep forces" = the kernel with the scene's method minus 
 step); "MuJoCo" = bare stepping minus the three. The floor is what the contact evaluations
 alone (geometry + creep forces) cost: the fastest the scene could run if MuJoCo, the suspension
 and logging cost nothing. The third column from the end runs each scene as run with method
-"exact-table" instead; the last two the exact solver itself (the first 1 s of each scene, median of
-two runs, at its default stopping test and with ``exact_ftol`` 1e-4).
+"exact-table" instead; the last two the exact solver itself (each scene's whole run, one run each,
+at its default stopping test, TANG's force-step test at 1e-4, and with the max-step test alone,
+``exact_ftol`` 0).
 """
 from __future__ import annotations
 
@@ -78,9 +79,11 @@ def _split(d, n: int = 4000) -> tuple[float, float, float]:
 #: medians. The runs go round the scenes in turn, so that a stall of the shared host (seconds at
 #: a time) takes one run of several scenes rather than every run of one.
 N_RUNS = 5
-#: the exact solver's runs: simulated seconds from the release, and its stopping tests
-EXACT_S = 1.0
-EXACT_FTOLS = (0.0, 1e-4)
+#: the exact solver's runs: the whole run, as the scene's summary.json reports it (one run of each,
+#: round the scenes in turn: a run takes 4-40 s), at the default force-step test (None: the
+#: scene's exact_ftol_used, 1e-4) and at the max-step test alone
+EXACT_S = SIM_S
+EXACT_FTOLS = (None, 0.0)
 
 
 def _bare(name: str) -> tuple[float, object]:
@@ -146,10 +149,10 @@ def run() -> str:
             tables[r["scene"]].append(method_rt(r["scene"], "exact-table", SIM_S))
     for r in rows:
         r["rt_table"] = statistics.median(tables[r["scene"]])
-    # the exact solver, 1 s of each scene, at its default stopping test and with TANG's
-    # force-step test at 1e-4 (exact_ftol), round the scenes in turn
+    # the exact solver, each scene's whole run, at its default stopping test (TANG's force-step
+    # test at 1e-4) and with the max-step test alone (exact_ftol 0), round the scenes in turn
     rt_x = {(r["scene"], f): [] for r in rows for f in EXACT_FTOLS}
-    for _ in range(2):
+    for _ in range(1):
         for r in rows:
             for ftol in EXACT_FTOLS:
                 rt_x[r["scene"], ftol].append(method_rt(r["scene"], "exact", EXACT_S, exact_ftol=ftol))
@@ -164,7 +167,7 @@ def run() -> str:
            "",
            "| scene | dt (ms) | loaded contacts at the end | x real time, as run | x real time, bare stepping | "
            "MuJoCo (s / sim s) | suspension | geometry | creep forces | floor: contacts alone, x real time | "
-           "x real time as run, exact-table | x real time, exact (1 s) | exact, exact_ftol 1e-4 (1 s) |",
+           "x real time as run, exact-table | x real time as run, exact | exact, exact_ftol 0 |",
            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         out.append(f"| {r['scene']} | {r['dt_ms']:g} | {r['contacts']} | {r['rt_run']:.1f} | {r['rt_bare']:.1f} | "
@@ -177,10 +180,11 @@ def run() -> str:
             f"(its {N_RUNS} runs {', '.join(f'{x:.1f}' for x in worst['rt_runs'])}; aim 20x; single "
             f"runs of all scenes {lo:.1f}-{hi:.1f}x); median over the scenes {statistics.median(r['rt_run'] for r in rows):.1f}x. "
             f"The tabulated exact theory: median {statistics.median(r['rt_table'] for r in rows):.1f}x. "
-            f"The exact solver in the loop (20x20, warm-started; the first {EXACT_S:g} s of each scene, "
-            f"median of two runs, round the scenes in turn): "
+            f"The exact solver in the loop (20x20, warm-started, TANG's force-step test at "
+            f"{coupling.EXACT_FTOL_DEFAULT:g} mu fn, the default; each scene's {EXACT_S:g} s run, one "
+            f"run each, round the scenes in turn): "
             f"{min(r['rt_exact'][0] for r in rows):.2f}-{max(r['rt_exact'][0] for r in rows):.2f}x; "
-            f"with TANG's force-step test at 1e-4 (`exact_ftol`): "
+            f"with the max-step test alone (`exact_ftol = 0`): "
             f"{min(r['rt_exact'][1] for r in rows):.2f}-{max(r['rt_exact'][1] for r in rows):.2f}x."]
     return "\n".join(out) + "\n"
 

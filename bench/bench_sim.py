@@ -11,7 +11,9 @@ times the evaluations per simulated second (4 per step with RK4, 1 with Euler).
 (state in the run's userdata, ``coupling.pack(exact_warm=True)``, the default): a loop of calls
 at one state would converge at once, so its split is taken the other way round: "creep forces"
 = wall minus the FASTSIM row's MuJoCo step and geometry at the same set-up (marked †). One row
-repeats RK4 1 ms with ``exact_warm=False`` (every call from zero, as before), side by side.
+repeats RK4 1 ms with ``exact_warm=False`` (every call from zero), side by side. The exact rows and
+the replay run TANG's max-step test alone (``exact_ftol`` 0, the warm and the cold solves at one
+tolerance); the scenes' default force-step test is timed in bench_scenes.
 
 A replay (:func:`replay_table`) records the exact solver's calls of the first 0.6 s (20x20; 0.3 s on 40x40) of the RK4 1 ms run,
 and of the first 0.45 s of study_0.40 at its shipped step, and solves them again without MuJoCo:
@@ -94,7 +96,8 @@ def _suspension_us(d, n: int = 2000) -> float:
 def measure(method: str, integrator: str, dt: float, grid=(20, 20), exact_warm: bool = True,
             suspension: str = "elements") -> dict:
     scn = scenario.load(SCN).replace(method=method, integrator=integrator, timestep=dt, grid=grid,
-                                     suspension=suspension).validate()
+                                     suspension=suspension,
+                                     exact_ftol=0.0 if method == "exact" else None).validate()
     walls = []
     for rep in range(3):
         sim = runner.prepare(scn)
@@ -241,7 +244,8 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
     ``grid`` (step ``dt``, None: the scene's own) and replay them (median of 3): time per call,
     TANG iterations per call, by RK stage, and in the calls whose load changed by more than
     ``LOAD_STEP`` since the contact's last call against the others."""
-    scn = scenario.load(path).replace(method="exact", integrator="RK4", grid=(grid, grid))
+    scn = scenario.load(path).replace(method="exact", integrator="RK4", grid=(grid, grid),
+                                      exact_ftol=0.0)      # as _replay solves them
     if dt is not None:
         scn = scn.replace(timestep=dt)
     scn = scn.validate()

@@ -73,7 +73,7 @@ def prepare(scn: Scenario, *, y0: float | None = None, speed: float | None = Non
     V = scn.speed if speed is None else speed
     data.userdata[:] = coupling.pack(model, info, tab, speed=V, method=scn.method, mu=scn.mu,
                                      grid=scn.grid, flex=scn.flexibility, march=scn.march,
-                                     gap_table=gtab, exact_ftol=scn.exact_ftol)
+                                     gap_table=gtab, exact_ftol=scn.exact_ftol_used)
     y_init = scn.y0_m if y0 is None else y0
     data.qpos[:] = builder.initial_qpos(model, info, tab, y_init, yaw_init=scn.yaw0_rad,
                                         carbody_y=y_init if scn.release == "vehicle" else 0.0)
@@ -327,8 +327,9 @@ def summarize(sim: Sim, ser: dict, status: str, why: str, wall: float) -> dict:
         # FASTSIM's options where the scene's method takes them (null otherwise)
         "flexibility": scn.flexibility if scn.takes_fastsim_options() else None,
         "march": scn.march if scn.takes_fastsim_options() else None,
-        # method "exact": TANG's force-step stopping test in mu fn (0: the max-step test alone)
-        "exact_ftol": scn.exact_ftol if scn.method == "exact" else None,
+        # method "exact": TANG's force-step stopping test applied, in mu fn (0: the max-step
+        # test alone)
+        "exact_ftol": scn.exact_ftol_used if scn.method == "exact" else None,
         "speed_kmh": scn.speed_kmh,
         "conicity": scn.conicity if scn.profiles in ("cone", "study") else None,
         "mu": scn.mu,

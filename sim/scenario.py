@@ -51,8 +51,9 @@
     grid = [20, 20]               # FASTSIM/exact discretisation (mx, my)
     flexibility = "three"         # FASTSIM with contact "hertz": "three" (eq. 8) | "single"
     march = "projection"          # FASTSIM's slip march: "projection" (Kalker) | "second-order"
-    exact_ftol = 0.0              # method "exact": TANG's force-step stopping test in mu fn,
-                                  #   [0, 1e-3] (0: the max-step test alone; sim.coupling.pack)
+    exact_ftol = 1e-4             # method "exact": TANG's force-step stopping test in mu fn,
+                                  #   [0, 1e-3]; 1e-4 when not set (force error <= 5e-5 mu fn);
+                                  #   0: the max-step test alone (sim.coupling.pack)
     mu = 0.3
     duration_s = 10.0
     dt_s = 2.5e-4
@@ -158,7 +159,7 @@ class Scenario:
     grid: tuple[int, int] = (20, 20)
     flexibility: str = "three"
     march: str = "projection"
-    exact_ftol: float = 0.0
+    exact_ftol: float | None = None      # None: EXACT_FTOL_DEFAULT for method exact (exact_ftol_used)
     mu: float = 0.3
     duration_s: float = 10.0
     log_dt_s: float = 0.005
@@ -214,6 +215,16 @@ class Scenario:
             s.options = dataclasses.replace(self.options, **opts)
         return s
 
+    @property
+    def exact_ftol_used(self) -> float:
+        """TANG's force-step test (mu fn) that a run of this scene applies: ``exact_ftol``, or
+        :data:`sim.coupling.layout.EXACT_FTOL_DEFAULT` where it is not set, for method "exact";
+        0 (no such test) for the other methods."""
+        if self.method != "exact":
+            return 0.0
+        from .coupling.layout import EXACT_FTOL_DEFAULT
+        return EXACT_FTOL_DEFAULT if self.exact_ftol is None else self.exact_ftol
+
     def takes_fastsim_options(self) -> bool:
         """Whether FASTSIM's flexibility and march apply: method "fastsim" or "fastsim-elliptic"
         on the Hertzian contact."""
@@ -244,11 +255,12 @@ class Scenario:
             raise ValueError(f"flexibility must be one of {FLEXIBILITIES} (FASTSIM: three "
                              f"flexibilities L1, L2, L3, eq. 8, or a single one), got {self.flexibility!r}")
         from .coupling.layout import check_exact_ftol
-        try:
-            self.exact_ftol = check_exact_ftol(self.exact_ftol)
-        except ValueError as e:
-            raise ValueError(f"run.{e}") from None
-        if self.exact_ftol > 0.0 and self.method != "exact":
+        if self.exact_ftol is not None:
+            try:
+                self.exact_ftol = check_exact_ftol(self.exact_ftol)
+            except ValueError as e:
+                raise ValueError(f"run.{e}") from None
+        if self.exact_ftol is not None and self.exact_ftol > 0.0 and self.method != "exact":
             raise ValueError(f"run.exact_ftol = {self.exact_ftol!r} applies to method 'exact' only, "
                              f"got method {self.method!r}")
         for key, default in (("march", "projection"), ("flexibility", "three")):
@@ -558,7 +570,7 @@ def load(path: str | pathlib.Path) -> Scenario:
                  method=text("run", rn, "method", "fastsim"), contact=text("run", rn, "contact", "hertz"),
                  grid=tuple(grid), flexibility=text("run", rn, "flexibility", "three"),
                  march=text("run", rn, "march", "projection"),
-                 exact_ftol=num("run", rn, "exact_ftol", 0.0),
+                 exact_ftol=num("run", rn, "exact_ftol", None),
                  mu=num("run", rn, "mu", 0.3), duration_s=num("run", rn, "duration_s", 10.0),
                  log_dt_s=num("run", rn, "log_dt_s", 0.005),
                  v_lo_kmh=num("critical_speed", cs, "v_lo_kmh", 40.0),

@@ -475,7 +475,7 @@ def linear_scene(scn: Scenario) -> Scenario:
     # element build's friction elements are linear in stick (slope k1 + k2), where a centred run
     # sits: kept; MuJoCo's frictionloss (the link build) is not smooth: off.
     el = scn.options.suspension == "elements"
-    return scn.replace(method="linear", exact_ftol=0.0, link_friction=el and scn.options.link_friction,
+    return scn.replace(method="linear", exact_ftol=None, link_friction=el and scn.options.link_friction,
                        spring_friction=el and scn.options.spring_friction,
                        integrator="Euler", timestep=1e-4).validate()
 
@@ -647,7 +647,7 @@ def linear_critical_speed(scn: Scenario, out_dir=None, *, progress: bool = False
         # the same smooth scene integrated in time (RK4, the scenario's step): bisection on decay
         # released from a small offset (0.3 mm): the linearisation is about small amplitude, and
         # from 3 mm the growing carbody mode reaches the axle-guard stops (+-20 mm) within 20 s
-        smooth = scn.replace(method="linear", exact_ftol=0.0, link_friction=lin.options.link_friction,
+        smooth = scn.replace(method="linear", exact_ftol=None, link_friction=lin.options.link_friction,
                              spring_friction=lin.options.spring_friction,
                              y0_m=math.copysign(min(abs(scn.y0_m), 3e-4), scn.y0_m or 1.0)).validate()
         lo = max(5.0, 0.8 * crit) if crit else scn.v_lo_kmh     # creep forces get stiff ~ 1/V

@@ -6,6 +6,7 @@ Table E.3 via wheelrail.kalker), the small-creepage limit of the exact theory.
 from __future__ import annotations
 
 import math
+import pathlib
 
 import mujoco
 import numpy as np
@@ -20,9 +21,11 @@ from wheelrail.kernels import exact_totals, linear_totals
 # single wheelset on the 0.05 cone at 36 km/h, 2 mm offset: spin |phi| ~ 0.1 1/m and creepages
 # ~1e-5; mu = 2 keeps |F| / (mu fn) below 2.5 % (the linear regime) so the exact theory's only
 # departure from Kalker's linear theory is its grid error (and < 1 % of saturation, below).
+# TANG's max-step test alone (exact_ftol 0): these tests hold the warm solves to cold ones at
+# 1e-6 mu fn; the scenes' default force-step test has tests of its own below.
 SCN = scenario.Scenario(name="exact", options=builder.Options(vehicle="wheelset", timestep=2.5e-4),
                         profiles="cone", conicity=0.05, speed_kmh=36.0, y0_m=0.002, method="exact",
-                        grid=(12, 12), mu=2.0, duration_s=0.05, log_dt_s=0.005)
+                        grid=(12, 12), mu=2.0, duration_s=0.05, log_dt_s=0.005, exact_ftol=0.0)
 FIELDS = ("a", "b", "fn", "xi", "eta", "phi", "fx", "fy", "mz")
 
 
@@ -265,17 +268,38 @@ def test_force_step_test_is_checked():
         SCN.replace(method="fastsim", exact_ftol=1e-4).validate()
 
 
+def test_force_step_test_is_the_default_of_method_exact_only():
+    # a scene that does not set exact_ftol runs the exact solver at EXACT_FTOL_DEFAULT (1e-4 mu fn)
+    # and reports it; the other methods have no such test (0 in the userdata, null reported)
+    scn = SCN.replace(exact_ftol=None).validate()
+    assert scn.exact_ftol_used == coupling.EXACT_FTOL_DEFAULT == 1e-4
+    sim = runner.prepare(scn)
+    assert sim.data.userdata[coupling.H_XFTOL] == 1e-4
+    assert runner.prepare(SCN).data.userdata[coupling.H_XFTOL] == 0.0
+    fs = SCN.replace(method="fastsim", exact_ftol=None).validate()
+    assert fs.exact_ftol_used == 0.0
+    assert runner.prepare(fs).data.userdata[coupling.H_XFTOL] == 0.0
+    s, _ = runner.run(scn.replace(duration_s=0.01), None, record=False)
+    assert s["exact_ftol"] == 1e-4
+
+
+STUDY = sorted(p.stem for p in (pathlib.Path(__file__).resolve().parents[2] / "sim" /
+                                "scenarios").glob("study_*.toml"))
+
+
 @pytest.mark.validate
-def test_force_step_test_moves_no_reported_result_of_study_040():
-    # study_0.40 with the exact solver in the loop (20x20), 10 s at its shipped step: exact_ftol
-    # = 1e-4 against the max-step test alone, held to the shipped-step criterion
-    # (tests/sim/test_shipped_step.py): the same status and verdict, the growth rate within 2 %
-    # or 0.005 1/s, the frequency within 0.5 %, the end amplitude within 1 %.
-    import pathlib
+@pytest.mark.parametrize("name", STUDY)
+def test_force_step_test_moves_no_reported_result(name):
+    # each study scene with the exact solver in the loop (20x20), 10 s at its shipped step: the
+    # default force-step test (exact_ftol 1e-4) against the max-step test alone, held to the
+    # shipped-step criterion (tests/sim/test_shipped_step.py): the same status and verdict, the
+    # growth rate within 2 % or 0.005 1/s, the frequency within 0.5 %, the end amplitude within 1 %.
     scn = scenario.load(pathlib.Path(__file__).resolve().parents[2] / "sim" / "scenarios" /
-                        "study_0.40.toml").replace(method="exact").validate()
-    s0, _ = runner.run(scn, None, record=False)
-    s1, _ = runner.run(scn.replace(exact_ftol=1e-4).validate(), None, record=False)
+                        f"{name}.toml").replace(method="exact").validate()
+    assert scn.exact_ftol is None and scn.exact_ftol_used == 1e-4
+    s1, _ = runner.run(scn, None, record=False)
+    s0, _ = runner.run(scn.replace(exact_ftol=0.0).validate(), None, record=False)
+    assert s1["exact_ftol"] == 1e-4 and s0["exact_ftol"] == 0.0
     assert s0["status"] == s1["status"] == "ok"
     assert s0["verdict"] == s1["verdict"]
     g0, g1 = s0["growth_rate_per_s"], s1["growth_rate_per_s"]
@@ -283,5 +307,6 @@ def test_force_step_test_moves_no_reported_result_of_study_040():
     assert s1["frequency_hz"] == pytest.approx(s0["frequency_hz"], rel=5e-3)
     a0, a1 = s0["final_amplitude_m"], s1["final_amplitude_m"]
     assert abs(a1 - a0) <= 0.01 * a0, (a0, a1)
-    print("exact_ftol 0 / 1e-4: growth", g0, g1, "amplitude", a0, a1, "x real time",
-          s0["realtime_factor"], s1["realtime_factor"])
+    print(name, "exact_ftol 0 / 1e-4: growth", g0, g1, "frequency", s0["frequency_hz"],
+          s1["frequency_hz"], "amplitude", a0, a1, "x real time", s0["realtime_factor"],
+          s1["realtime_factor"])
