@@ -13,8 +13,8 @@ from ._influence_kernels import _box_spectra, kernel_tables
 from ._ladder import (STENCIL, combine_into, extrapolated_pressure, find_rung, ladder_position,
                       mark_rung, rung_ratio, rung_spectra, rung_views, stencil_weights)
 from ._normal_kernels import norm_solve
-from ._tangential_kernels import _fft_box, tang_steady_ws
-from ._workspace import _contact_list, box_cache, ladder_of, new_workspace
+from ._tangential_kernels import fft_box_of, tang_steady_ws
+from ._workspace import box_cache, ladder_of, new_workspace
 
 #: Anderson memory of :func:`exact_totals` and :func:`exact_totals_ws`
 TOTALS_MEMORY = 20
@@ -198,8 +198,7 @@ def ladder_start(W, a, b, fn, mx, my, nu, margin, pn):
     nb = B0.size
     combine_into(Bnear.reshape(nb), B0.reshape(nb), B1.reshape(nb), B2.reshape(nb),
                  B3.reshape(nb), c)
-    ii, jj, chk = _contact_list(pn > 0.0)
-    i0, j0, nbx, nby, Mx, My, usebox = _fft_box(ii, jj, mx, my, False)
+    i0, j0, nbx, nby, Mx, My, usebox = fft_box_of(pn, False)
     data, same = box_cache(Bnear, mx, my, i0, j0, nbx, nby, Mx, My, W)
     if data.shape[0] > 0 and not same:
         # the spectra are linear in the kernel: the rungs' spectra combined

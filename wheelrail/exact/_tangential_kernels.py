@@ -262,6 +262,31 @@ def _fft_box(ii, jj, mx, my, grid_spectra):
         i1 = max(i1, ii[t])
         j0 = min(j0, jj[t])
         j1 = max(j1, jj[t])
+    return _box_of_bounds(i0, i1, j0, j1, mx, my, grid_spectra)
+
+
+@njit(cache=True)
+def fft_box_of(pn, grid_spectra):
+    """:func:`_fft_box` of the elements where ``pn > 0`` (the contact of a pressure), without
+    forming their list."""
+    mx, my = pn.shape
+    i0 = mx
+    i1 = -1
+    j0 = my
+    j1 = -1
+    for i in range(mx):
+        for j in range(my):
+            if pn[i, j] > 0.0:
+                i0 = min(i0, i)
+                i1 = max(i1, i)
+                j0 = min(j0, j)
+                j1 = max(j1, j)
+    return _box_of_bounds(i0, i1, j0, j1, mx, my, grid_spectra)
+
+
+@njit(cache=True)
+def _box_of_bounds(i0, i1, j0, j1, mx, my, grid_spectra):
+    """:func:`_fft_box` of the bounding box rows i0..i1, columns j0..j1 (i1 < i0: no element)."""
     nbx = max(i1 - i0 + 1, 1)
     nby = max(j1 - j0 + 1, 1)
     i0 = min(i0, mx - 1)

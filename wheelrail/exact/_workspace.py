@@ -176,11 +176,17 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
     # solves normalised by their bound's sum (1 without a bound), rescale the result
     sh = _data_scale(Gh, nc)
     snew = _data_scale(dv[n:], nc)
-    r = np.empty(nd)
+    ish = 1.0 / sh
+    isn = 1.0 / snew
+    # the last solve's data normalised, and the new data's change from it
+    hd = np.empty(nd)
     for t in range(n):
-        r[t] = dv[t] / snew - Dh[t] / sh
+        hd[t] = Dh[t] * ish
     for t in range(nc):
-        r[n + t] = dv[n + t] / snew - Gh[t] / sh
+        hd[n + t] = Gh[t] * ish
+    r = np.empty(nd)
+    for t in range(nd):
+        r[t] = dv[t] * isn - hd[t]
     rr = _dot(r, r, nd)
     Sh = W[3 * head + 2]
     if snew != sh and rr <= 1e-20 * _dot(dv, dv, nd) / (snew * snew):
@@ -203,11 +209,12 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
         Dc = W[3 * sl]
         Gc = W[3 * sl + 1]
         sc = _data_scale(Gc, nc)
+        isc = 1.0 / sc
         v = Q[nk]
         for t in range(n):
-            v[t] = Dc[t] / sc - Dh[t] / sh
+            v[t] = Dc[t] * isc - hd[t]
         for t in range(nc):
-            v[n + t] = Gc[t] / sc - Gh[t] / sh
+            v[n + t] = Gc[t] * isc - hd[n + t]
         n0 = math.sqrt(_dot(v, v, nd))
         for a_ in range(nk):
             h = _dot(Q[a_], v, nd)
@@ -221,7 +228,7 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
             R[nk, nk] = nv
             rhs[nk] = _dot(v, r, nd)
             slots[nk] = sl
-            scl[nk] = sc
+            scl[nk] = isc
             nk += 1
     if nk == 0:
         return False
@@ -238,20 +245,24 @@ def _predict(W, dv, nc, nsol, head, ii, jj, px, py):
         cf[a_] = v_ / R[a_, a_]
         if not abs(cf[a_]) <= _PRED_CMAX:
             return False
+    # u = h + sum_a cf_a (S_a / s_a - h), h = S_head / s_head, written as
+    # h (1 - sum_a cf_a) + sum_a (cf_a / s_a) S_a, times the new data's scale
+    ch = 1.0
+    for a_ in range(nk):
+        ch -= cf[a_]
+        scl[a_] *= cf[a_] * snew
+    ch *= ish * snew
+    u = np.empty(n)
+    for t in range(n):
+        u[t] = ch * Sh[t]
+    for a_ in range(nk):
+        Sc = W[3 * slots[a_] + 2]
+        ca = scl[a_]
+        for t in range(n):
+            u[t] += ca * Sc[t]
     for t in range(nc):
-        i = ii[t]
-        j = jj[t]
-        hx = Sh[t] / sh
-        hy = Sh[nc + t] / sh
-        ux = hx
-        uy = hy
-        for a_ in range(nk):
-            Sc = W[3 * slots[a_] + 2]
-            sc = scl[a_]
-            ux += cf[a_] * (Sc[t] / sc - hx)
-            uy += cf[a_] * (Sc[nc + t] / sc - hy)
-        px[i, j] = ux * snew
-        py[i, j] = uy * snew
+        px[ii[t], jj[t]] = u[t]
+        py[ii[t], jj[t]] = u[nc + t]
     return True
 
 
