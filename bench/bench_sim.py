@@ -11,13 +11,14 @@ times the evaluations per simulated second (4 per step with RK4, 1 with Euler).
 (state in the run's userdata, ``coupling.pack(exact_warm=True)``, the default): a loop of calls
 at one state would converge at once, so its split is taken the other way round: "creep forces"
 = wall minus the FASTSIM row's MuJoCo step and geometry at the same set-up (marked †). One row
-repeats RK4 1 ms with ``exact_warm=False`` (every call from zero), side by side. The exact rows and
-the replay run TANG's max-step test alone (``exact_ftol`` 0, the warm and the cold solves at one
-tolerance); the scenes' default force-step test is timed in bench_scenes.
+repeats RK4 1 ms with ``exact_warm=False`` (every call from zero), side by side. The exact rows run
+TANG's max-step test alone (``exact_ftol`` 0, the warm and the cold solves at one tolerance; the
+scenes' default force-step test is timed in bench_scenes); the replay below runs both.
 
 A replay (:func:`replay_table`) records the exact solver's calls of the first 0.6 s (20x20; 0.3 s on 40x40) of the RK4 1 ms run,
-and of the first 0.45 s of study_0.40 at its shipped step, and solves them again without MuJoCo:
-time per call and TANG iterations by RK stage and by whether the contact's load is changing.
+and of the first 0.45 s of study_0.40 at its shipped step, and solves them again without MuJoCo,
+at the max-step test and at the time loop's default force-step test: time per call and TANG
+iterations by RK stage and by whether the contact's load is changing.
 
 A second table (:func:`options_table`) times MuJoCo's numerical options on the same scene, in the
 physical-link build at RK4 0.5 ms (the largest step its loops allow): each option set is applied to the built model, all sets are stepped side by side (1 s
@@ -212,10 +213,10 @@ def options_table(dt: float = 5e-4, rounds: int = 5) -> list[str]:
 # Not cached (unlike kernels): numba's cache of a caller does not notice changes in its callees'
 # files, and a benchmark must time the current kernels.
 @njit
-def _replay(X, mu, G, nu, m, its):
+def _replay(X, mu, G, nu, m, its, ftol=0.0):
     """Solve the recorded contact inputs X[contact, call] = (a, b, fn, xi, eta, phi) in call
-    order through ``exact_totals_ws``, one workspace per contact, as the callback does; the
-    TANG iterations of every call (workspace counter 8) into ``its``."""
+    order through ``exact_totals_ws`` (force-step test ``ftol``), one workspace per contact, as
+    the callback does; the TANG iterations of every call (workspace counter 8) into ``its``."""
     nc, n, _ = X.shape
     ws = []
     for c in range(nc):
@@ -228,7 +229,7 @@ def _replay(X, mu, G, nu, m, its):
             DX, DF, Mt, st, W = w5
             fx, fy, mz = _xk.exact_totals_ws(X[c, t, 0], X[c, t, 1], X[c, t, 2], X[c, t, 3],
                                            X[c, t, 4], X[c, t, 5], mu, G, nu, m, m, pn, px, py,
-                                           DX, DF, Mt, st, W)
+                                           DX, DF, Mt, st, W, ftol)
             its[c, t] = st[8] if X[c, t, 2] > 0.0 else -1
             s += fx
     return s
@@ -239,11 +240,12 @@ def _replay(X, mu, G, nu, m, its):
 LOAD_STEP = 0.01
 
 
-def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
+def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN, ftols=(0.0,)) -> list[dict]:
     """Record the exact solver's calls of ``sim_s`` of the RK4 run of scene ``path`` on ``grid`` x
-    ``grid`` (step ``dt``, None: the scene's own) and replay them (median of 3): time per call,
-    TANG iterations per call, by RK stage, and in the calls whose load changed by more than
-    ``LOAD_STEP`` since the contact's last call against the others."""
+    ``grid`` (step ``dt``, None: the scene's own; the max-step test) and replay them (median of
+    3) at each force-step test of ``ftols`` (0: the max-step test alone): a row each with the
+    time per call, TANG iterations per call, by RK stage, and in the calls whose load changed by
+    more than ``LOAD_STEP`` since the contact's last call against the others."""
     scn = scenario.load(path).replace(method="exact", integrator="RK4", grid=(grid, grid),
                                       exact_ftol=0.0)      # as _replay solves them
     if dt is not None:
@@ -276,22 +278,27 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
     X = X[(X[:, :, 2] > 0.0).any(axis=1)]
     ud = d.userdata
     args = (float(ud[coupling.H_MU]), float(ud[coupling.H_G]), float(ud[coupling.H_NU]), grid)
+    return [_replay_stats(X, args, ftol, path.stem, dt, grid, sim_s) for ftol in ftols]
+
+
+def _replay_stats(X, args, ftol, scene, dt, grid, sim_s) -> dict:
+    """One row of :func:`_replay_row`: the recorded calls ``X`` replayed at ``ftol``."""
     its = np.zeros(X.shape[:2], dtype=np.int64)
-    _replay(X[:, :4], *args, its[:, :4])                 # JIT warm-up, not timed
+    _replay(X[:, :4], *args, its[:, :4], ftol)           # JIT warm-up, not timed
     times = []
     for _ in range(3):
         t0 = time.perf_counter()
-        _replay(X, *args, its)
+        _replay(X, *args, its, ftol)
         times.append(time.perf_counter() - t0)
     loaded = its >= 0
     ncall = int(loaded.sum())
-    fixed, per_it = _split_per_call(X, *args)
+    fixed, per_it = _split_per_call(X, *args, ftol)
     fn = X[:, :, 2]
     prev = np.zeros_like(fn)
     prev[:, 1:] = fn[:, :-1]
     moving = loaded & ((prev <= 0.0) | (np.abs(fn - prev) > LOAD_STEP * fn))
     steady = loaded & ~moving
-    return {"scene": path.stem, "dt": dt, "grid": grid, "sim_s": sim_s, "calls": ncall,
+    return {"scene": scene, "ftol": ftol, "dt": dt, "grid": grid, "sim_s": sim_s, "calls": ncall,
             "contacts": X.shape[0], "us": 1e6 * statistics.median(times) / ncall,
             "its": float(its[loaded].mean()),
             "stage": [float(its[:, k::4][loaded[:, k::4]].mean()) for k in range(4)],
@@ -301,7 +308,7 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN) -> dict:
             "fixed_us": fixed, "per_it_us": per_it}
 
 
-def _split_per_call(X, mu, G, nu, m):
+def _split_per_call(X, mu, G, nu, m, ftol=0.0):
     """``(fixed, per_iteration)`` µs of a call: the calls replayed once more, each timed on its
     own from Python (about 1 µs of dispatch each), the least-squares line of time against TANG
     iterations over the calls below the 95th percentile of time (host stalls dropped)."""
@@ -314,10 +321,10 @@ def _split_per_call(X, mu, G, nu, m):
         for c in range(nc):
             x = X[c, t]
             if x[2] <= 0.0:
-                f(x[0], x[1], x[2], x[3], x[4], x[5], mu, G, nu, m, m, *ws[c])
+                f(x[0], x[1], x[2], x[3], x[4], x[5], mu, G, nu, m, m, *ws[c], ftol)
                 continue
             t0 = time.perf_counter_ns()
-            f(x[0], x[1], x[2], x[3], x[4], x[5], mu, G, nu, m, m, *ws[c])
+            f(x[0], x[1], x[2], x[3], x[4], x[5], mu, G, nu, m, m, *ws[c], ftol)
             T.append(time.perf_counter_ns() - t0)
             I.append(ws[c][6][8])
     T = np.array(T) * 1e-3
@@ -329,6 +336,8 @@ def _split_per_call(X, mu, G, nu, m):
 
 #: the study scene replayed beside the cone: its profiles' contact moves between two zones
 STUDY = SCN.parent / "study_0.40.toml"
+#: the replay's second stopping test: the time loop's default force-step test (mu fn)
+EXACT_FTOL = coupling.EXACT_FTOL_DEFAULT
 
 
 def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float = 0.45) -> list[str]:
@@ -336,7 +345,8 @@ def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float 
     call and TANG iterations by Runge-Kutta stage (the stages are what the solver's predictor
     in ``wheelrail.exact._tangential_kernels.tang_steady_ws`` has to follow), per (grid, simulated
     s) on the cone scene at ``dt``, and on study_0.40 at its own step for ``study_s``."""
-    rows = [_replay_row(sim_s, dt, g) for g, sim_s in grids] + [_replay_row(study_s, None, 20, STUDY)]
+    rows = [r for g, sim_s in grids for r in _replay_row(sim_s, dt, g, ftols=(0.0, EXACT_FTOL))]
+    rows += _replay_row(study_s, None, 20, STUDY, ftols=(0.0, EXACT_FTOL))
     out = ["\n### Exact solver calls of an RK4 run, replayed\n",
            f"The callback's exact-solver calls of the run above (RK4 {1e3 * dt:g} ms, cone 0.4, "
            f"{rows[0]['contacts']} loaded contacts; the run's first simulated seconds as in the "
@@ -348,13 +358,14 @@ def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float 
            f"more than {100 * LOAD_STEP:g} % (or that start a contact).\n",
            "\"Per call\": each call timed on its own (from Python), the least-squares line of "
            "its time against its TANG iterations (the calls below the 95th percentile of time).\n",
-           "| scene | RK4 step (ms) | grid | calls (simulated s) | time per call (median of 3) | "
+           "| scene | RK4 step (ms) | grid | stopping test | calls (simulated s) | time per call (median of 3) | "
            "per call: fixed + per TANG iteration | "
            "TANG iterations per call | by RK stage 1 / 2 / 3 / 4 | load changing: share of calls, "
            "iterations | other calls: iterations |",
-           "|---|---:|---|---:|---:|---|---:|---|---|---:|"]
+           "|---|---:|---|---|---:|---:|---|---:|---|---|---:|"]
     for r in rows:
-        out.append(f"| {r['scene']} | {1e3 * r['dt']:g} | {r['grid']}x{r['grid']} | {r['calls']} ({r['sim_s']:g} s) | "
+        test = f"force step {r['ftol']:g} (default)" if r["ftol"] > 0 else "max step 1e-6"
+        out.append(f"| {r['scene']} | {1e3 * r['dt']:g} | {r['grid']}x{r['grid']} | {test} | {r['calls']} ({r['sim_s']:g} s) | "
                    f"{r['us']:.0f} µs | {r['fixed_us']:.0f} + {r['per_it_us']:.0f} µs | {r['its']:.2f} | "
                    + " / ".join(f"{v:.2f}" for v in r["stage"])
                    + f" | {100 * r['moving']:.0f} %, {r['its_moving']:.1f} | {r['its_steady']:.2f} |")

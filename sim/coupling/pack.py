@@ -62,7 +62,8 @@ def pack(model, info, table, *, speed: float, method: str, mu: float, grid=(20, 
     ``exact_ftol`` (method "exact", warm solves; in [0, 1e-3]): TANG stops also when an
     iteration's step changes the force by <= exact_ftol mu fn (``ftol`` of
     :func:`wheelrail.kernels.exact_totals_ws`), a bounded force error for fewer iterations;
-    0 keeps the solver's max-step test alone.
+    0 keeps the solver's max-step test alone. A scene's runs pass
+    :attr:`sim.scenario.Scenario.exact_ftol_used` (1e-4 where the scene does not set it).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
