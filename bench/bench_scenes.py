@@ -30,6 +30,8 @@ from numba import njit
 from sim import coupling, runner, scenario, series
 from sim import suspension as _susp
 
+from .bench_sim import _sci
+
 SC = pathlib.Path(__file__).resolve().parents[1] / "sim" / "scenarios"
 SIM_S = 10.0
 
@@ -80,8 +82,9 @@ def _split(d, n: int = 4000) -> tuple[float, float, float]:
 #: a time) takes one run of several scenes rather than every run of one.
 N_RUNS = 5
 #: the exact solver's runs: the whole run, as the scene's summary.json reports it (one run of each,
-#: round the scenes in turn: a run takes 4-40 s), at the default force-step test (None: the
-#: scene's exact_ftol_used, 1e-4) and at the max-step test alone
+#: round the scenes in turn: a run takes 4-40 s), at the scene's own stopping test (None: its
+#: exact_ftol left as the scene file sets it; the shipped scenes leave it unset, so 1e-4) and at
+#: the max-step test alone (0)
 EXACT_S = SIM_S
 EXACT_FTOLS = (None, 0.0)
 
@@ -150,14 +153,11 @@ def run() -> str:
     for r in rows:
         r["rt_table"] = statistics.median(tables[r["scene"]])
     # the exact solver, each scene's whole run, at its default stopping test (TANG's force-step
-    # test at 1e-4) and with the max-step test alone (exact_ftol 0), round the scenes in turn
-    rt_x = {(r["scene"], f): [] for r in rows for f in EXACT_FTOLS}
-    for _ in range(1):
-        for r in rows:
-            for ftol in EXACT_FTOLS:
-                rt_x[r["scene"], ftol].append(method_rt(r["scene"], "exact", EXACT_S, exact_ftol=ftol))
+    # test at 1e-4) and with the max-step test alone (exact_ftol 0)
     for r in rows:
-        r["rt_exact"] = [statistics.median(rt_x[r["scene"], f]) for f in EXACT_FTOLS]
+        r["rt_exact"] = [method_rt(r["scene"], "exact", EXACT_S,
+                                   **({} if ftol is None else {"exact_ftol": ftol}))
+                         for ftol in EXACT_FTOLS]
     out = ["## The study scenes at their shipped step (`sim/scenarios/study_*.toml`)", "",
            f"Each scene's {SIM_S:g} s run as `python -m sim run` runs it (logging, health checks; "
            f"FASTSIM 20x20, one core; the median of {N_RUNS} runs, whose range the line below the "
@@ -181,8 +181,8 @@ def run() -> str:
             f"runs of all scenes {lo:.1f}-{hi:.1f}x); median over the scenes {statistics.median(r['rt_run'] for r in rows):.1f}x. "
             f"The tabulated exact theory: median {statistics.median(r['rt_table'] for r in rows):.1f}x. "
             f"The exact solver in the loop (20x20, warm-started, TANG's force-step test at "
-            f"{coupling.EXACT_FTOL_DEFAULT:g} mu fn, the default; each scene's {EXACT_S:g} s run, one "
-            f"run each, round the scenes in turn): "
+            f"{_sci(coupling.EXACT_FTOL_DEFAULT)} mu fn, the default; each scene's {EXACT_S:g} s run, "
+            f"one run of each, in turn): "
             f"{min(r['rt_exact'][0] for r in rows):.2f}-{max(r['rt_exact'][0] for r in rows):.2f}x; "
             f"with the max-step test alone (`exact_ftol = 0`): "
             f"{min(r['rt_exact'][1] for r in rows):.2f}-{max(r['rt_exact'][1] for r in rows):.2f}x."]

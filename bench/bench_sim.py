@@ -16,7 +16,7 @@ TANG's max-step test alone (``exact_ftol`` 0, the warm and the cold solves at on
 scenes' default force-step test is timed in bench_scenes); the replay below runs both.
 
 A replay (:func:`replay_table`) records the exact solver's calls of the first 0.6 s (20x20; 0.3 s on 40x40) of the RK4 1 ms run,
-and of the first 0.45 s of study_0.40 at its shipped step, and solves them again without MuJoCo,
+and of the first 0.45 s of study_0.40 and study_0.18 at their shipped step, and solves them again without MuJoCo,
 at the max-step test and at the time loop's default force-step test: time per call and TANG
 iterations by RK stage and by whether the contact's load is changing.
 
@@ -213,10 +213,11 @@ def options_table(dt: float = 5e-4, rounds: int = 5) -> list[str]:
 # Not cached (unlike kernels): numba's cache of a caller does not notice changes in its callees'
 # files, and a benchmark must time the current kernels.
 @njit
-def _replay(X, mu, G, nu, m, its, ftol=0.0):
+def _replay(X, mu, G, nu, m, its, F, ftol=0.0):
     """Solve the recorded contact inputs X[contact, call] = (a, b, fn, xi, eta, phi) in call
     order through ``exact_totals_ws`` (force-step test ``ftol``), one workspace per contact, as
-    the callback does; the TANG iterations of every call (workspace counter 8) into ``its``."""
+    the callback does; the TANG iterations of every call (workspace counter 8) into ``its``, its
+    (fx, fy) into ``F``."""
     nc, n, _ = X.shape
     ws = []
     for c in range(nc):
@@ -231,6 +232,8 @@ def _replay(X, mu, G, nu, m, its, ftol=0.0):
                                            X[c, t, 4], X[c, t, 5], mu, G, nu, m, m, pn, px, py,
                                            DX, DF, Mt, st, W, ftol)
             its[c, t] = st[8] if X[c, t, 2] > 0.0 else -1
+            F[c, t, 0] = fx
+            F[c, t, 1] = fy
             s += fx
     return s
 
@@ -278,17 +281,28 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN, ftols=(0.0,
     X = X[(X[:, :, 2] > 0.0).any(axis=1)]
     ud = d.userdata
     args = (float(ud[coupling.H_MU]), float(ud[coupling.H_G]), float(ud[coupling.H_NU]), grid)
-    return [_replay_stats(X, args, ftol, path.stem, dt, grid, sim_s) for ftol in ftols]
+    rows = [_replay_stats(X, args, ftol, path.stem, dt, grid, sim_s) for ftol in ftols]
+    # each row's largest force difference from the first row's solves (ftols[0] = 0: the
+    # max-step test), in mu fn of the call
+    loaded = X[:, :, 2] > 0.0
+    scale = args[0] * X[:, :, 2][loaded]
+    ref = rows[0]["F"]
+    for r in rows:
+        r["ferr"] = float(np.max(np.abs(r["F"] - ref)[loaded] / scale[:, None]))
+    for r in rows:
+        del r["F"]
+    return rows
 
 
 def _replay_stats(X, args, ftol, scene, dt, grid, sim_s) -> dict:
     """One row of :func:`_replay_row`: the recorded calls ``X`` replayed at ``ftol``."""
     its = np.zeros(X.shape[:2], dtype=np.int64)
-    _replay(X[:, :4], *args, its[:, :4], ftol)           # JIT warm-up, not timed
+    F = np.zeros(X.shape[:2] + (2,))
+    _replay(X[:, :4], *args, its[:, :4], F[:, :4], ftol)  # JIT warm-up, not timed
     times = []
     for _ in range(3):
         t0 = time.perf_counter()
-        _replay(X, *args, its, ftol)
+        _replay(X, *args, its, F, ftol)
         times.append(time.perf_counter() - t0)
     loaded = its >= 0
     ncall = int(loaded.sum())
@@ -305,7 +319,7 @@ def _replay_stats(X, args, ftol, scene, dt, grid, sim_s) -> dict:
             "moving": float(moving.sum() / ncall),
             "its_moving": float(its[moving].mean()) if moving.any() else math.nan,
             "its_steady": float(its[steady].mean()) if steady.any() else math.nan,
-            "fixed_us": fixed, "per_it_us": per_it}
+            "fixed_us": fixed, "per_it_us": per_it, "F": F}
 
 
 def _split_per_call(X, mu, G, nu, m, ftol=0.0):
@@ -334,41 +348,55 @@ def _split_per_call(X, mu, G, nu, m, ftol=0.0):
     return float(c0), float(c1)
 
 
-#: the study scene replayed beside the cone: its profiles' contact moves between two zones
-STUDY = SCN.parent / "study_0.40.toml"
+#: the study scenes replayed beside the cone: study_0.40's profiles' contact moves between two
+#: zones, study_0.18's keeps two points in contact on every wheel
+STUDY = (SCN.parent / "study_0.40.toml", SCN.parent / "study_0.18.toml")
 #: the replay's second stopping test: the time loop's default force-step test (mu fn)
 EXACT_FTOL = coupling.EXACT_FTOL_DEFAULT
+
+
+def _sci(x: float) -> str:
+    """``x`` as the docs write it: 1e-4, not 0.0001."""
+    m, e = f"{x:.0e}".split("e")
+    return f"{m}e{int(e)}"
 
 
 def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float = 0.45) -> list[str]:
     """The exact solver's calls of an RK4 run, recorded and replayed without MuJoCo: time per
     call and TANG iterations by Runge-Kutta stage (the stages are what the solver's predictor
     in ``wheelrail.exact._tangential_kernels.tang_steady_ws`` has to follow), per (grid, simulated
-    s) on the cone scene at ``dt``, and on study_0.40 at its own step for ``study_s``."""
+    s) on the cone scene at ``dt``, and on study_0.40 and study_0.18 at their own step for
+    ``study_s``, each at the max-step test and at the default force-step test (with its largest
+    force difference from the max-step solves)."""
     rows = [r for g, sim_s in grids for r in _replay_row(sim_s, dt, g, ftols=(0.0, EXACT_FTOL))]
-    rows += _replay_row(study_s, None, 20, STUDY, ftols=(0.0, EXACT_FTOL))
+    for path in STUDY:
+        rows += _replay_row(study_s, None, 20, path, ftols=(0.0, EXACT_FTOL))
     out = ["\n### Exact solver calls of an RK4 run, replayed\n",
            f"The callback's exact-solver calls of the run above (RK4 {1e3 * dt:g} ms, cone 0.4, "
            f"{rows[0]['contacts']} loaded contacts; the run's first simulated seconds as in the "
-           "table) and of study_0.40 at its shipped step (its worn profile's contact moves between "
-           "two zones on the tread as the wheelset runs across), recorded and solved again "
+           "table) and of study_0.40 and study_0.18 at their shipped step (study_0.40's worn "
+           "profile's contact moves between two zones on the tread as the wheelset runs across; "
+           "study_0.18 keeps two points in contact on every wheel), recorded and solved again "
            "in call order through `exact_totals_ws` (one workspace per contact, as in the "
            "callback; no MuJoCo): the cost of the solver alone, on the run's own grid. "
            f"\"Load changing\": calls whose contact's normal load differs from its last call's by "
            f"more than {100 * LOAD_STEP:g} % (or that start a contact).\n",
            "\"Per call\": each call timed on its own (from Python), the least-squares line of "
-           "its time against its TANG iterations (the calls below the 95th percentile of time).\n",
+           "its time against its TANG iterations (the calls below the 95th percentile of time). "
+           "\"Force difference\": the largest |F| difference of a call from the same call solved "
+           "at the max-step test, in μ·fn of the call.\n",
            "| scene | RK4 step (ms) | grid | stopping test | calls (simulated s) | time per call (median of 3) | "
            "per call: fixed + per TANG iteration | "
            "TANG iterations per call | by RK stage 1 / 2 / 3 / 4 | load changing: share of calls, "
-           "iterations | other calls: iterations |",
-           "|---|---:|---|---|---:|---:|---|---:|---|---|---:|"]
+           "iterations | other calls: iterations | force difference |",
+           "|---|---:|---|---|---:|---:|---|---:|---|---|---:|---:|"]
     for r in rows:
-        test = f"force step {r['ftol']:g} (default)" if r["ftol"] > 0 else "max step 1e-6"
+        test = f"force step {_sci(r['ftol'])} (default)" if r["ftol"] > 0 else "max step 1e-6"
         out.append(f"| {r['scene']} | {1e3 * r['dt']:g} | {r['grid']}x{r['grid']} | {test} | {r['calls']} ({r['sim_s']:g} s) | "
                    f"{r['us']:.0f} µs | {r['fixed_us']:.0f} + {r['per_it_us']:.0f} µs | {r['its']:.2f} | "
                    + " / ".join(f"{v:.2f}" for v in r["stage"])
-                   + f" | {100 * r['moving']:.0f} %, {r['its_moving']:.1f} | {r['its_steady']:.2f} |")
+                   + f" | {100 * r['moving']:.0f} %, {r['its_moving']:.1f} | {r['its_steady']:.2f} | "
+                   + (f"{r['ferr']:.1e} |" if r["ftol"] > 0 else "- |"))
     return out
 
 
@@ -426,8 +454,10 @@ def run() -> str:
     if "exact" in ex and "exact (cold start)" in ex:
         out.append(f"\nExact solver in the loop, RK4 1 ms, 20x20: warm start "
                    f"{ex['exact (cold start)']['wall_per_sim_s'] / ex['exact']['wall_per_sim_s']:.1f}x "
-                   "faster than solving every call from zero (same run, side by side). † split "
-                   "against the FASTSIM row's MuJoCo step (module doc).")
+                   "faster than solving every call from zero (same run, side by side). The exact "
+                   "rows stop at TANG's max-step test alone (`exact_ftol` 0; the scenes' default "
+                   "force-step test: section `scenes`). † split against the FASTSIM row's MuJoCo "
+                   "step (module doc).")
     fs = [r for r in rows if r.get("method") == "fastsim" and "error" not in r and r["finite"]
           and r.get("integrator") == "RK4" and r.get("build") == "elements"]
     best = max(fs, key=lambda r: r["realtime_factor"]) if fs else None

@@ -52,7 +52,7 @@
     flexibility = "three"         # FASTSIM with contact "hertz": "three" (eq. 8) | "single"
     march = "projection"          # FASTSIM's slip march: "projection" (Kalker) | "second-order"
     exact_ftol = 1e-4             # method "exact": TANG's force-step stopping test in mu fn,
-                                  #   [0, 1e-3]; 1e-4 when not set (force error <= 5e-5 mu fn);
+                                  #   [0, 1e-3]; 1e-4 when not set (force error < 1e-4 mu fn);
                                   #   0: the max-step test alone (sim.coupling.pack)
     mu = 0.3
     duration_s = 10.0

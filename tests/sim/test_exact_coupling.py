@@ -239,7 +239,7 @@ def test_force_step_test_bounds_the_error_and_saves_iterations():
     # the max-step test alone); the error left after a step of force change <= ftol is below
     # ftol where the iteration contracts by < 0.5 a step (about 0.45: exact.md, Speed). So the
     # callback's own solves at ftol 1e-4 must stay within 1e-4 mu fn of cold solves to the
-    # default test, and they must stop earlier on the same steps
+    # max-step test, and they must stop earlier on the same steps
     # (TANG's iterations of the last solve, state[8], summed over the compared calls).
     def iterations_and_error(ftol):
         sim = runner.prepare(SCN.replace(exact_ftol=ftol).validate())
@@ -285,6 +285,11 @@ def test_force_step_test_is_the_default_of_method_exact_only():
 
 STUDY = sorted(p.stem for p in (pathlib.Path(__file__).resolve().parents[2] / "sim" /
                                 "scenarios").glob("study_*.toml"))
+
+
+def test_the_default_force_step_check_covers_the_six_study_scenes():
+    assert STUDY == ["study_0.05", "study_0.18", "study_0.40", "study_cone_0.05",
+                     "study_cone_0.18", "study_cone_0.40"]
 
 
 @pytest.mark.validate

@@ -24,6 +24,19 @@ G = 8.0e10
 MU = 0.3
 
 
+def test_fft_box_of_a_pressure_is_the_contact_lists_box():
+    # the ladder's FFT box comes from the pressure's bounding box without the contact list:
+    # the same box as TANG's from its list, on random sparse and full patterns, with and
+    # without the grid's spectra, and for a pressure without any contact element
+    rng = np.random.default_rng(7)
+    for mx, my in ((20, 20), (16, 24), (5, 3)):
+        for fill in (0.0, 0.02, 0.3, 1.0):
+            pn = np.where(rng.random((mx, my)) < fill, rng.random((mx, my)), -1.0)
+            ii, jj, _ = WK._contact_list(pn > 0.0)
+            for grid_spectra in (False, True):
+                assert TK.fft_box_of(pn, grid_spectra) == TK._fft_box(ii, jj, mx, my, grid_spectra)
+
+
 def _direct(a, b, fn, mx, my, margin):
     """Tables and NORM at the call's own element ratio (NORM to 1e-13)."""
     tabs = kernel_tables(mx, my, (b * mx) / (a * my), NU, False)
@@ -122,6 +135,7 @@ def test_ladder_interpolation_converges(grid):
         ep = np.abs(pn - pd).max() / pd.max()
         ii, jj, _ = WK._contact_list(pn > 0.0)
         box = TK._fft_box(ii, jj, mx, my, False)[:6]
+        assert TK.fft_box_of(pn, False)[:6] == box        # the ladder's box, from the pressure
         data, same = WK.box_cache(Bl, mx, my, *box, W)
         assert same
         ref = IK._box_spectra(Bl, mx, my, *box[2:])
