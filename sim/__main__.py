@@ -113,6 +113,8 @@ def cmd_run(a) -> int:
         over["integrator"] = a.integrator
     if a.mu is not None:
         over["mu"] = a.mu
+    if a.exact_ftol is not None:
+        over["exact_ftol"] = a.exact_ftol
     scn = _load(a, **over)
     out = _out(a, scn)
     s, _ = _runner().run(scn, out, progress=not a.quiet)
@@ -298,6 +300,9 @@ def main(argv=None) -> int:
     r.add_argument("--integrator", choices=scenario.INTEGRATORS, help="MuJoCo integrator; overrides [run] integrator")
     r.add_argument("--mu", type=float, help=f"friction coefficient (1) in [{scenario.MU_RANGE[0]:g}, "
                    f"{scenario.MU_RANGE[1]:g}]; overrides [run] mu")
+    r.add_argument("--exact-ftol", type=float,
+                   help="method exact: TANG's force-step stopping test (mu fn) in [0, 1e-3]; 1e-4 "
+                        "where not set, 0: the max-step test alone; overrides [run] exact_ftol")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--param", action="append", metavar="SECTION.KEY=VALUE", help=PARAM_HELP)
     r.add_argument("--rrd", action="store_true", help="also write DIR/recording.rrd (Rerun)")

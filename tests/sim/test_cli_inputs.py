@@ -41,6 +41,34 @@ def test_run_options_are_checked_before_the_run(tmp_path, capsys, no_runs, args,
     _one_error_line(capsys, *words)
 
 
+@pytest.mark.parametrize("args,words", [
+    (["--method", "exact", "--exact-ftol", "2e-3"], ["exact_ftol must be in [0, 0.001]", "0.002"]),
+    (["--method", "exact", "--exact-ftol=-1e-5"], ["exact_ftol must be in [0, 0.001]", "-1e-05"]),
+    (["--exact-ftol", "1e-4"], ["exact_ftol = 0.0001 applies to method 'exact' only"]),
+])
+def test_exact_ftol_option_is_checked_before_the_run(tmp_path, capsys, no_runs, args, words):
+    assert cli.main(["run", str(KLINGEL), "--quiet", "--out", str(tmp_path / "o"), *args]) == cli.EXIT_INPUT
+    _one_error_line(capsys, *words)
+
+
+def test_exact_ftol_option_reaches_the_run(tmp_path, monkeypatch, capsys):
+    from sim import runner
+    seen = []
+
+    def fake_run(scn, out, **kw):      # records the scenario the command would run, runs nothing
+        seen.append(scn)
+        raise RuntimeError("not run")
+    monkeypatch.setattr(runner, "run", fake_run)
+    for extra, want in (([], 1e-4), (["--exact-ftol", "0"], 0.0), (["--exact-ftol", "1e-3"], 1e-3)):
+        try:
+            cli.main(["run", str(KLINGEL), "--quiet", "--out", str(tmp_path / "o"), "--method",
+                      "exact", *extra])
+        except RuntimeError:
+            pass
+        assert seen[-1].exact_ftol_used == want
+    assert len(seen) == 3
+
+
 def test_out_that_is_a_file_is_refused_before_the_run(tmp_path, capsys, no_runs):
     f = tmp_path / "afile"
     f.write_text("x")
