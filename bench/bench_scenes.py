@@ -82,7 +82,7 @@ def _split(d, n: int = 4000) -> tuple[float, float, float]:
 #: a time) takes one run of several scenes rather than every run of one.
 N_RUNS = 5
 #: the exact solver's runs: the whole run, as the scene's summary.json reports it (one run of each,
-#: round the scenes in turn: a run takes 4-40 s), at the scene's own stopping test (None: its
+#: scene after scene: a run takes 4-60 s), at the scene's own stopping test (None: its
 #: exact_ftol left as the scene file sets it; the shipped scenes leave it unset, so 1e-4) and at
 #: the max-step test alone (0)
 EXACT_S = SIM_S

@@ -250,7 +250,7 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN, ftols=(0.0,
     time per call, TANG iterations per call, by RK stage, and in the calls whose load changed by
     more than ``LOAD_STEP`` since the contact's last call against the others."""
     scn = scenario.load(path).replace(method="exact", integrator="RK4", grid=(grid, grid),
-                                      exact_ftol=0.0)      # as _replay solves them
+                                      exact_ftol=0.0)      # the max-step test's calls
     if dt is not None:
         scn = scn.replace(timestep=dt)
     scn = scn.validate()
