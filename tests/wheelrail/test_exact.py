@@ -487,6 +487,50 @@ def test_force_step_stopping_test_keeps_the_forces():
             assert err <= 1e-5
 
 
+def _hunting_calls(n=240):
+    """A hunting-like sequence of one tread contact's calls, as study_0.18's late cycles give
+    them (RK4 stages of 1.5 ms, the third a little apart from the second; 3.2 Hz): fn 24 kN
+    +-15 %, the ellipse following it, creepages of a few 1e-4, spin -0.053 +-0.008 1/m."""
+    t = np.repeat(np.arange(n // 4) * 1.5e-3, 4) \
+        + np.tile([0.0, 0.75e-3, 0.75e-3 + 1e-5, 1.5e-3], n // 4)
+    w = 2 * math.pi * 3.2 * t
+    fn = 24e3 * (1.0 + 0.15 * np.sin(w + 0.3))
+    s = (fn / 24e3) ** (1.0 / 3.0)
+    return (3.5e-3 * s, 7e-3 * s * (1.0 + 0.05 * np.sin(w)), fn, 2e-4 + 8e-5 * np.sin(w),
+            2.2e-4 * np.cos(w), -0.053 + 0.008 * np.sin(w + 1.0))
+
+
+def test_force_step_test_keeps_warm_solves_within_ftol_and_accepts_most_starts():
+    """The loop's warm solve at the force-step test (``exact_totals_ws``, ftol 1e-4 mu fn, the
+    simulation's default) on a hunting-like sequence: every call's forces within ftol mu fn of
+    the same call solved cold at the max-step test 1e-9 (convergence study: the solver
+    tightened), and after the first calls most solves accept the predicted start at its first
+    step: its error then comes from the change of the data. (Returning the marched tractions
+    instead of their Anderson iterate, ``_extrapolated``, leaves errors of the order of ftol in
+    the kept solves, and 40-46 % of these calls accept the start.)"""
+    from wheelrail import kernels as K
+    mx = my = 20
+    mu, ftol = 0.3, 1e-4
+    ws = (np.zeros((mx, my)), np.zeros((mx, my)), np.zeros((mx, my))) \
+        + K.new_workspace(mx, my, K.TOTALS_MEMORY)
+    A, B, FN, XI, ETA, PHI = _hunting_calls()
+    its, worst = [], 0.0
+    for k in range(len(FN)):
+        a, b, fn = A[k], B[k], FN[k]
+        f = np.array(K.exact_totals_ws(a, b, fn, XI[k], ETA[k], PHI[k], mu, G, NU, mx, my, *ws,
+                                       ftol))
+        its.append(int(ws[6][8]))
+        r = ExactSolver(E=E, nu=NU).solve_hertz(a, b, fn, XI[k], ETA[k], PHI[k], mu=mu,
+                                                grid=(mx, my), tol=1e-9, maxit=5000)
+        ref = np.array([r.fx, r.fy, r.mz])
+        err = np.abs(f - ref) / (mu * fn)
+        err[2] /= math.sqrt(a * b)
+        worst = max(worst, err.max())
+    assert worst <= ftol
+    late = np.array(its[40:])
+    assert (late == 0).mean() >= 0.6, np.bincount(late)
+
+
 def test_sequence_predictor_same_solution_fewer_iterations():
     """Third solve of a creepage ramp: the workspace extrapolates from the last two solutions
     (the predictor's data, rigid slip and bound, continue the last change) -> fewer

@@ -385,6 +385,37 @@ def _anderson(x, q, f, qold, fold, DX, DF, Mt, rhs, rhsold, m, nhist, slot, it):
 
 
 @njit(cache=True)
+def _extrapolated(x, q, f, qold, fold, DX, DF, Mt, rhs, rhsold, m, nhist, slot, it, px, py, g,
+                  ii, jj, bounded):
+    """The tractions a solve accepted on the force-step test returns: the Anderson iterate of
+    its last step (:func:`_anderson`, projected onto the bound), written over the marched ``q``
+    in ``px, py`` where it lies within that step's force-weighted size of ``q``
+    (``sum |x_I - q_I| <= sum |f_I|``: the forces move by at most the step's bound, ``ftol``
+    mu fn), else ``q`` is kept. The step test stops with an error of the order of ``ftol`` in
+    ``q``; the iterate the next step would start from is closer to the fixed point, and the
+    next call's predictor combines the kept solves: their own error, not the change of the
+    data, would otherwise set the size of its first step. Returns ``(nhist, slot)``."""
+    nc = ii.shape[0]
+    for t in range(2 * nc):
+        x[t] = q[t]
+    nhist, slot = _anderson(x, q, f, qold, fold, DX, DF, Mt, rhs, rhsold, m, nhist, slot, it)
+    step = 0.0
+    move = 0.0
+    for t in range(nc):
+        step += math.sqrt(f[t] * f[t] + f[nc + t] * f[nc + t])
+        if bounded:
+            x[t], x[nc + t] = _clip(x[t], x[nc + t], g[ii[t], jj[t]])
+        dx = x[t] - q[t]
+        dy = x[nc + t] - q[nc + t]
+        move += math.sqrt(dx * dx + dy * dy)
+    if move <= step:
+        for t in range(nc):
+            px[ii[t], jj[t]] = x[t]
+            py[ii[t], jj[t]] = x[nc + t]
+    return nhist, slot
+
+
+@njit(cache=True)
 def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy_hat, cs,
                    alpha, memory, tol, maxit, DX, DF, Mt, state, W, ftol=0.0):
     """Steady-rolling tangential problem TANG: Anderson-accelerated upwind marching.
@@ -399,7 +430,8 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     (:func:`_fft_box`); (2) the marching step :func:`march` (Vollebregt's SteadyGS sweep order,
     CMCC 2010, with a FASTSIM-like local model, stiffened by ``alpha``; its fixed points are
     exactly the solutions of TANG); (3) stop when the step is <= ``tol`` or, if ``ftol > 0``,
-    its force-weighted size <= ``ftol`` (:func:`_step_size`), accepting the marched tractions;
+    its force-weighted size <= ``ftol`` (:func:`_step_size`), accepting the marched tractions
+    (on the force-step test their Anderson extrapolation, :func:`_extrapolated`);
     (4) otherwise Anderson acceleration over the last ``memory`` steps (:func:`_anderson`),
     projected back onto the bound. The history is cleared when the contact set differs or the
     residual grows tenfold.
@@ -504,6 +536,9 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
                 _keep_iterate(W, state, key, ii, jj, px, py, sx, sy, wx, wy)
             px[:, :] = qx
             py[:, :] = qy
+            if rel > tol and m > 0:
+                nhist, slot = _extrapolated(x, q, f, qold, fold, DX, DF, Mt, rhs, rhsold, m,
+                                            nhist, slot, it + 1, px, py, g, ii, jj, bounded)
             break
         if it >= maxit or rel != rel:
             break
