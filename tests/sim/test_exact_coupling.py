@@ -235,7 +235,7 @@ def test_warm_started_run_is_reproducible_and_follows_the_cold_run():
 def test_force_step_test_bounds_the_error_and_saves_iterations():
     # exact_ftol adds TANG's force-step stopping test (stop also when a step changes the force
     # by <= ftol mu fn). The bench's stopping-test study (BENCHMARKS.md, "Exact theory") measures
-    # the force error of warm solves at 20x20 as at most 5e-5 mu fn at ftol 1e-4 (2e-7 mu fn at
+    # the force error of solves at 20x20 as at most 1.6e-5 mu fn at ftol 1e-4 (2e-7 mu fn at
     # the max-step test alone); the error left after a step of force change <= ftol is below
     # ftol where the iteration contracts by < 0.5 a step (about 0.45: exact.md, Speed). So the
     # callback's own solves at ftol 1e-4 must stay within 1e-4 mu fn of cold solves to the
