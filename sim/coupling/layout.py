@@ -65,7 +65,7 @@ H_XFTOL = 56           # method "exact": TANG's force-step stopping test, in mu 
 #: TANG step; its force error stays below a tenth of the 20x20 grid's own (BENCHMARKS.md)
 EXACT_FTOL_MAX = 1e-3
 #: a scene's H_XFTOL when its [run] exact_ftol is not set (sim.scenario.Scenario.exact_ftol_used):
-#: warm solves' force errors at 20x20 at most 5e-5 mu fn on the bench's cases and 7.4e-5 on the
+#: solves' force errors at 20x20 at most 1.6e-5 mu fn on the bench's cases and 6.4e-5 on the
 #: study scenes' replayed calls (BENCHMARKS.md: exact theory's stopping tests; vehicle simulation,
 #: the replay), some 300 times below the 20x20 grid's own error (0.022 mu fn, exact.md, against
 #: the other methods); every study scene's growth rate, frequency and end amplitude within the

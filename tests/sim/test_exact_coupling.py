@@ -237,7 +237,9 @@ def test_force_step_test_bounds_the_error_and_saves_iterations():
     # by <= ftol mu fn). The bench's stopping-test study (BENCHMARKS.md, "Exact theory") measures
     # the force error of solves at 20x20 as at most 1.6e-5 mu fn at ftol 1e-4 (2e-7 mu fn at
     # the max-step test alone); the error left after a step of force change <= ftol is below
-    # ftol where the iteration contracts by < 0.5 a step (about 0.45: exact.md, Speed). So the
+    # ftol where the iteration contracts by < 0.5 a step (about 0.45: exact.md, Speed), and the
+    # returned Anderson iterate of that step lies within the step's size of it and closer to the
+    # solution (the study's errors fall to a fifth of ftol). So the
     # callback's own solves at ftol 1e-4 must stay within 1e-4 mu fn of cold solves to the
     # max-step test, and they must stop earlier on the same steps
     # (TANG's iterations of the last solve, state[8], summed over the compared calls).

@@ -507,7 +507,7 @@ def test_force_step_test_keeps_warm_solves_within_ftol_and_accepts_most_starts()
     tightened), and after the first calls most solves accept the predicted start at its first
     step: its error then comes from the change of the data. (Returning the marched tractions
     instead of their Anderson iterate, ``_extrapolated``, leaves errors of the order of ftol in
-    the kept solves, and 40-46 % of these calls accept the start.)"""
+    the kept solves, and 40 % of these calls accept the start.)"""
     from wheelrail import kernels as K
     mx = my = 20
     mu, ftol = 0.3, 1e-4

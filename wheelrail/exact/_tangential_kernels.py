@@ -394,7 +394,9 @@ def _extrapolated(x, q, f, qold, fold, DX, DF, Mt, rhs, rhsold, m, nhist, slot, 
     mu fn), else ``q`` is kept. The step test stops with an error of the order of ``ftol`` in
     ``q``; the iterate the next step would start from is closer to the fixed point, and the
     next call's predictor combines the kept solves: their own error, not the change of the
-    data, would otherwise set the size of its first step. Returns ``(nhist, slot)``."""
+    data, would otherwise set the size of its first step. The step's pair joins the Anderson
+    history either way; the adhesion mask stays the march's (slipping elements of the returned
+    tractions may lie below the bound by up to the step's size). Returns ``(nhist, slot)``."""
     nc = ii.shape[0]
     for t in range(2 * nc):
         x[t] = q[t]
@@ -431,7 +433,8 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     CMCC 2010, with a FASTSIM-like local model, stiffened by ``alpha``; its fixed points are
     exactly the solutions of TANG); (3) stop when the step is <= ``tol`` or, if ``ftol > 0``,
     its force-weighted size <= ``ftol`` (:func:`_step_size`), accepting the marched tractions
-    (on the force-step test their Anderson extrapolation, :func:`_extrapolated`);
+    (the max-step test) or the Anderson iterate of that step (the force-step test,
+    :func:`_extrapolated`);
     (4) otherwise Anderson acceleration over the last ``memory`` steps (:func:`_anderson`),
     projected back onto the bound. The history is cleared when the contact set differs or the
     residual grows tenfold.
@@ -532,7 +535,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
         if rel <= tol or frel <= ftol:
             converged = True
             if haskey and W.shape[1] >= n and state.shape[0] >= 8:
-                # the next warm start's stored slip (the accepted q joins the ring below)
+                # the next warm start's stored slip (the returned tractions join the ring below)
                 _keep_iterate(W, state, key, ii, jj, px, py, sx, sy, wx, wy)
             px[:, :] = qx
             py[:, :] = qy

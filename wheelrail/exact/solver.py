@@ -274,10 +274,11 @@ class ExactSolver:
         residual is <= ``tol`` or, with ``ftol > 0``, when the force-weighted step
         ``sum |f_I| / sum mu pn_I`` (bound on the force change of the last step in units of
         mu fn) is <= ``ftol``: a cheaper test for a given force accuracy (in that study
-        ``ftol = 3e-6`` left errors up to 2e-6 mu fn, ``ftol = 1e-5`` up to 6.6e-6 mu fn (8.3e-6 in
-        the 2340 warm solves of the stress test, tests/wheelrail/test_exact_stress.py: a step bound, not an error bound) with
-        half the warm-start iterations of the default, ``ftol = 1e-4`` up to 5.5e-5 mu fn with
-        a third of them; default off; ``residual`` stays the max-norm step). Raises :class:`ConvergenceError` otherwise (``on_fail="return"``
+        ``ftol = 3e-6`` left errors up to 1e-6 mu fn, ``ftol = 1e-5`` up to 3.4e-6 mu fn (a step
+        bound, not an error bound) with half the warm-start iterations of the default,
+        ``ftol = 1e-4`` up to 2.6e-5 mu fn with a third of them; a solve stopped by this test
+        returns the Anderson iterate of its last step where that lies within the step's size of
+        the marched tractions; default off; ``residual`` stays the max-norm step). Raises :class:`ConvergenceError` otherwise (``on_fail="return"``
         returns with ``converged=False`` instead).
         """
         _check_on_fail(on_fail)
