@@ -433,8 +433,7 @@ def tang_steady_ws(wx, wy, g, inc, bounded, px, py, Bnear, Bxx_hat, Bxy_hat, Byy
     CMCC 2010, with a FASTSIM-like local model, stiffened by ``alpha``; its fixed points are
     exactly the solutions of TANG); (3) stop when the step is <= ``tol`` or, if ``ftol > 0``,
     its force-weighted size <= ``ftol`` (:func:`_step_size`), accepting the marched tractions
-    (the max-step test) or the Anderson iterate of that step (the force-step test,
-    :func:`_extrapolated`);
+    (on the force-step test the step's Anderson iterate, :func:`_extrapolated`);
     (4) otherwise Anderson acceleration over the last ``memory`` steps (:func:`_anderson`),
     projected back onto the bound. The history is cleared when the contact set differs or the
     residual grows tenfold.
