@@ -16,7 +16,8 @@ TANG's max-step test alone (``exact_ftol`` 0, the warm and the cold solves at on
 scenes' default force-step test is timed in bench_scenes); the replay below runs both.
 
 A replay (:func:`replay_table`) records the exact solver's calls of the first 0.6 s (20x20; 0.3 s on 40x40) of the RK4 1 ms run,
-and of the first 0.45 s of study_0.40 and study_0.18 at their shipped step, and solves them again without MuJoCo,
+and of the first 0.45 s of study_0.40 and study_0.18 at their shipped step and of 0.45 s of study_0.40's limit
+cycle (from 8 s), and solves them again without MuJoCo,
 at the max-step test and at the time loop's default force-step test: time per call and TANG
 iterations by RK stage and by whether the contact's load is changing.
 
@@ -216,8 +217,9 @@ def options_table(dt: float = 5e-4, rounds: int = 5) -> list[str]:
 def _replay(X, mu, G, nu, m, its, F, ftol=0.0):
     """Solve the recorded contact inputs X[contact, call] = (a, b, fn, xi, eta, phi) in call
     order through ``exact_totals_ws`` (force-step test ``ftol``), one workspace per contact, as
-    the callback does; the TANG iterations of every call (workspace counter 8) into ``its``, its
-    (fx, fy) into ``F``."""
+    the callback does (which does not call the solver for an unloaded contact and keeps its
+    workspace for the contact's next load); the TANG iterations of every loaded call (workspace
+    counter 8; -1 unloaded) into ``its``, its (fx, fy) into ``F``."""
     nc, n, _ = X.shape
     ws = []
     for c in range(nc):
@@ -226,12 +228,17 @@ def _replay(X, mu, G, nu, m, its, F, ftol=0.0):
     s = 0.0
     for t in range(n):
         for c in range(nc):
+            if not X[c, t, 2] > 0.0:
+                its[c, t] = -1
+                F[c, t, 0] = 0.0
+                F[c, t, 1] = 0.0
+                continue
             pn, px, py, w5 = ws[c]
             DX, DF, Mt, st, W = w5
             fx, fy, mz = _xk.exact_totals_ws(X[c, t, 0], X[c, t, 1], X[c, t, 2], X[c, t, 3],
                                            X[c, t, 4], X[c, t, 5], mu, G, nu, m, m, pn, px, py,
                                            DX, DF, Mt, st, W, ftol)
-            its[c, t] = st[8] if X[c, t, 2] > 0.0 else -1
+            its[c, t] = st[8]
             F[c, t, 0] = fx
             F[c, t, 1] = fy
             s += fx
@@ -243,22 +250,25 @@ def _replay(X, mu, G, nu, m, its, F, ftol=0.0):
 LOAD_STEP = 0.01
 
 
-def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN, ftols=(0.0,)) -> list[dict]:
-    """Record the exact solver's calls of ``sim_s`` of the RK4 run of scene ``path`` on ``grid`` x
-    ``grid`` (step ``dt``, None: the scene's own; the max-step test) and replay them (median of
-    3) at each force-step test of ``ftols`` (0: the max-step test alone): a row each with the
-    time per call, TANG iterations per call, by RK stage, and in the calls whose load changed by
-    more than ``LOAD_STEP`` since the contact's last call against the others."""
+def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN, ftols=(0.0,),
+                t0: float = 0.0) -> list[dict]:
+    """Record the exact solver's calls of the ``sim_s`` from ``t0`` of the RK4 run of scene
+    ``path`` on ``grid`` x ``grid`` (step ``dt``, None: the scene's own; the max-step test) and
+    replay them (median of 3; from empty workspaces) at each force-step test of ``ftols`` (0:
+    the max-step test alone): a row each with the time per call, TANG iterations per call, by
+    RK stage, and in the calls whose load changed by more than ``LOAD_STEP`` since the
+    contact's last call against the others."""
     scn = scenario.load(path).replace(method="exact", integrator="RK4", grid=(grid, grid),
                                       exact_ftol=0.0)      # the max-step test's calls
     if dt is not None:
         scn = scn.replace(timestep=dt)
     scn = scn.validate()
     dt = scn.options.timestep
+    coupling.load_callback()      # before the recording callback is installed: it steps a model
     sim = runner.prepare(scn)
     m, d = sim.model, sim.data
     rec = []
-
+    recording = [False]
     off = int(d.userdata[coupling.H_OFF_SUSP])
 
     def cb(m_, d_):   # the installed callback's work, plus a copy of the contact inputs
@@ -266,12 +276,17 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN, ftols=(0.0,
         coupling.kernel(d_.qpos, d_.qvel, d_.qfrc_passive, d_.userdata, True)
         if off > 0:
             _susp.kernel(d_.qpos, d_.qvel, d_.qfrc_passive, d_.act, d_.userdata, off)
-        rec.append(np.concatenate((coupling.outputs(d_.userdata)[:, :, :, :6].reshape(-1, 6),
+        if recording[0]:
+            rec.append(np.concatenate((coupling.outputs(d_.userdata)[:, :, :, :6].reshape(-1, 6),
                                    coupling.hidden_outputs(d_.userdata)[:, :, :6].reshape(-1, 6))))
 
     mujoco.set_mjcb_passive(cb)
     mujoco.set_mjcb_act_dyn(coupling._act_dyn_cb.ctypes)     # the friction states' rates
     try:
+        n0 = int(round(t0 / dt))
+        if n0 > 0:
+            mujoco.mj_step(m, d, nstep=n0)
+        recording[0] = True       # from a step's first RK stage on
         mujoco.mj_step(m, d, nstep=int(round(sim_s / dt)))
     finally:
         mujoco.set_mjcb_passive(None)
@@ -281,7 +296,7 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN, ftols=(0.0,
     X = X[(X[:, :, 2] > 0.0).any(axis=1)]
     ud = d.userdata
     args = (float(ud[coupling.H_MU]), float(ud[coupling.H_G]), float(ud[coupling.H_NU]), grid)
-    rows = [_replay_stats(X, args, ftol, path.stem, dt, grid, sim_s) for ftol in ftols]
+    rows = [_replay_stats(X, args, ftol, path.stem, dt, grid, sim_s) | {"t0": t0} for ftol in ftols]
     # each row's largest force difference from the first row's solves (ftols[0] = 0: the
     # max-step test), in mu fn of the call
     loaded = X[:, :, 2] > 0.0
@@ -334,8 +349,7 @@ def _split_per_call(X, mu, G, nu, m, ftol=0.0):
     for t in range(n):
         for c in range(nc):
             x = X[c, t]
-            if x[2] <= 0.0:
-                f(x[0], x[1], x[2], x[3], x[4], x[5], mu, G, nu, m, m, *ws[c], ftol)
+            if not x[2] > 0.0:      # unloaded: the callback does not call the solver
                 continue
             t0 = time.perf_counter_ns()
             f(x[0], x[1], x[2], x[3], x[4], x[5], mu, G, nu, m, m, *ws[c], ftol)
@@ -361,24 +375,35 @@ def _sci(x: float) -> str:
     return f"{m}e{int(e)}"
 
 
-def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float = 0.45) -> list[str]:
+def _window(r: dict) -> str:
+    """A replay row's simulated time: its length from the start, or its interval."""
+    t0 = r.get("t0", 0.0)
+    return f"{r['sim_s']:g} s" if t0 == 0.0 else f"{t0:g}-{t0 + r['sim_s']:g} s"
+
+
+def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float = 0.45,
+                 cycle=(8.0, 0.45)) -> list[str]:
     """The exact solver's calls of an RK4 run, recorded and replayed without MuJoCo: time per
     call and TANG iterations by Runge-Kutta stage (the stages are what the solver's predictor
     in ``wheelrail.exact._tangential_kernels.tang_steady_ws`` has to follow), per (grid, simulated
-    s) on the cone scene at ``dt``, and on study_0.40 and study_0.18 at their own step for
-    ``study_s``, each at the max-step test and at the default force-step test (with its largest
-    force difference from the max-step solves)."""
+    s) on the cone scene at ``dt``, on study_0.40 and study_0.18 at their own step for their
+    first ``study_s``, and on study_0.40's limit cycle (``cycle``: start, length in s), each at
+    the max-step test and at the default force-step test (with its largest force difference
+    from the max-step solves)."""
     rows = [r for g, sim_s in grids for r in _replay_row(sim_s, dt, g, ftols=(0.0, EXACT_FTOL))]
     for path in STUDY:
         rows += _replay_row(study_s, None, 20, path, ftols=(0.0, EXACT_FTOL))
+    rows += _replay_row(cycle[1], None, 20, STUDY[0], ftols=(0.0, EXACT_FTOL), t0=cycle[0])
     out = ["\n### Exact solver calls of an RK4 run, replayed\n",
            f"The callback's exact-solver calls of the run above (RK4 {1e3 * dt:g} ms, cone 0.4, "
            f"{rows[0]['contacts']} loaded contacts; the run's first simulated seconds as in the "
            "table) and of study_0.40 and study_0.18 at their shipped step (study_0.40's worn "
            "profile's contact moves between two zones on the tread as the wheelset runs across; "
-           "study_0.18 keeps two points in contact on every wheel), recorded and solved again "
-           "in call order through `exact_totals_ws` (one workspace per contact, as in the "
-           "callback; no MuJoCo): the cost of the solver alone, on the run's own grid. "
+           "study_0.18 keeps two points in contact on every wheel), from the start of each run and, "
+           f"for study_0.40, in its limit cycle ({cycle[0]:g}-{cycle[0] + cycle[1]:g} s), recorded "
+           "and solved again in call order through `exact_totals_ws` (one workspace per contact, "
+           "as in the callback, which skips an unloaded contact and keeps its workspace; from "
+           "empty workspaces; no MuJoCo): the cost of the solver alone, on the run's own grid. "
            f"\"Load changing\": calls whose contact's normal load differs from its last call's by "
            f"more than {100 * LOAD_STEP:g} % (or that start a contact).\n",
            "\"Per call\": each call timed on its own (from Python), the least-squares line of "
@@ -392,7 +417,7 @@ def replay_table(dt: float = 1e-3, grids=((20, 0.6), (40, 0.3)), study_s: float 
            "|---|---:|---|---|---:|---:|---|---:|---|---|---:|---:|"]
     for r in rows:
         test = f"force step {_sci(r['ftol'])} (default)" if r["ftol"] > 0 else "max step 1e-6"
-        out.append(f"| {r['scene']} | {1e3 * r['dt']:g} | {r['grid']}x{r['grid']} | {test} | {r['calls']} ({r['sim_s']:g} s) | "
+        out.append(f"| {r['scene']} | {1e3 * r['dt']:g} | {r['grid']}x{r['grid']} | {test} | {r['calls']} ({_window(r)}) | "
                    f"{r['us']:.0f} µs | {r['fixed_us']:.0f} + {r['per_it_us']:.0f} µs | {r['its']:.2f} | "
                    + " / ".join(f"{v:.2f}" for v in r["stage"])
                    + f" | {100 * r['moving']:.0f} %, {r['its_moving']:.1f} | {r['its_steady']:.2f} | "
