@@ -277,8 +277,9 @@ def _replay_row(sim_s: float, dt: float | None, grid: int, path=SCN, ftols=(0.0,
         if off > 0:
             _susp.kernel(d_.qpos, d_.qvel, d_.qfrc_passive, d_.act, d_.userdata, off)
         if recording[0]:
-            rec.append(np.concatenate((coupling.outputs(d_.userdata)[:, :, :, :6].reshape(-1, 6),
-                                   coupling.hidden_outputs(d_.userdata)[:, :, :6].reshape(-1, 6))))
+            rec.append(np.concatenate((
+                coupling.outputs(d_.userdata)[:, :, :, :6].reshape(-1, 6),
+                coupling.hidden_outputs(d_.userdata)[:, :, :6].reshape(-1, 6))))
 
     mujoco.set_mjcb_passive(cb)
     mujoco.set_mjcb_act_dyn(coupling._act_dyn_cb.ctypes)     # the friction states' rates
