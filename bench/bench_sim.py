@@ -229,9 +229,7 @@ def _replay(X, mu, G, nu, m, its, F, ftol=0.0):
     for t in range(n):
         for c in range(nc):
             if not X[c, t, 2] > 0.0:
-                its[c, t] = -1
-                F[c, t, 0] = 0.0
-                F[c, t, 1] = 0.0
+                its[c, t] = -1         # (F stays as the caller made it: zeros)
                 continue
             pn, px, py, w5 = ws[c]
             DX, DF, Mt, st, W = w5
